@@ -1,0 +1,196 @@
+"""Every exception vib raises.
+
+Each error stores structured fields and builds a compiler-style message in ``__init__``:
+where, then what, then expected/got. The CLI prints ``str(error)`` for any :class:`VibError`
+and exits 2; any other exception is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = [
+    "AlgebraicLoopError",
+    "CriteriaError",
+    "FMUBuildError",
+    "FMUCallError",
+    "FMULoadError",
+    "ManifestError",
+    "Problem",
+    "ProfileError",
+    "StepDiscardedError",
+    "StudyError",
+    "UnitError",
+    "VibError",
+    "WiringError",
+]
+
+
+class VibError(Exception):
+    """Base class of every error vib raises on purpose."""
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    """One problem found in an input file: where it is and what is wrong.
+
+    ``str()`` gives ``file:line: field: message``; parts that are unknown are left out.
+    """
+
+    message: str
+    path: str | None = None
+    line: int | None = None
+    loc: str | None = None
+
+    def __str__(self) -> str:
+        where = ""
+        if self.path is not None:
+            where = self.path
+            if self.line is not None:
+                where += f":{self.line}"
+            where += ": "
+        field = f"{self.loc}: " if self.loc else ""
+        return f"{where}{field}{self.message}"
+
+
+def _join(problems: Sequence[Problem]) -> str:
+    if len(problems) == 1:
+        return str(problems[0])
+    lines = [f"{len(problems)} problems:"]
+    lines += [f"  {p}" for p in problems]
+    return "\n".join(lines)
+
+
+class ManifestError(VibError, ValueError):
+    """An architecture manifest is invalid; lists every problem found at once."""
+
+    def __init__(self, problems: Sequence[Problem]) -> None:
+        self.problems = tuple(problems)
+        super().__init__(_join(self.problems))
+
+
+class WiringError(VibError, ValueError):
+    """Components, nodes and connections do not form a valid system."""
+
+    def __init__(self, problems: Sequence[Problem | str]) -> None:
+        self.problems = tuple(p if isinstance(p, Problem) else Problem(p) for p in problems)
+        body = _join(self.problems)
+        super().__init__(body if body.startswith("wiring") else f"wiring: {body}")
+
+
+class ProfileError(VibError, ValueError):
+    """A flight profile file or its sidecar is invalid."""
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        path: str | Path | None = None,
+        row: int | None = None,
+        column: str | None = None,
+    ) -> None:
+        self.path = None if path is None else str(path)
+        self.row = row
+        self.column = column
+        where = []
+        if self.path is not None:
+            where.append(self.path)
+        if row is not None:
+            where.append(f"row {row}")
+        if column is not None:
+            where.append(f"column '{column}'")
+        prefix = ": ".join(where)
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class UnitError(VibError, ValueError):
+    """A unit string cannot be parsed, or two units cannot be converted."""
+
+
+class FMULoadError(VibError):
+    """An FMU file cannot be opened, extracted, read or instantiated."""
+
+    def __init__(self, path: str | Path, message: str) -> None:
+        self.path = str(path)
+        super().__init__(f"{self.path}: {message}")
+
+
+class FMUBuildError(VibError):
+    """A reference FMU could not be compiled or packaged."""
+
+    def __init__(self, component: str, message: str) -> None:
+        self.component = component
+        super().__init__(f"building FMU '{component}': {message}")
+
+
+class FMUCallError(VibError):
+    """An FMI function returned a status worse than Warning."""
+
+    def __init__(
+        self,
+        instance: str,
+        fmi_function: str,
+        status: int | str,
+        *,
+        time: float | None = None,
+        fmu: str | None = None,
+        log: str | None = None,
+        detail: str | None = None,
+    ) -> None:
+        self.instance = instance
+        self.fmi_function = fmi_function
+        self.status = status
+        self.time = time
+        self.fmu = fmu
+        self.log = log
+        status_name = _STATUS_NAMES.get(status, str(status)) if isinstance(status, int) else status
+        who = f"{instance} ({fmu})" if fmu else instance
+        at = f" at t={time:.6f} s" if time is not None else ""
+        msg = f"{who}{at}: {fmi_function} returned {status_name}"
+        if detail:
+            msg += f"; {detail}"
+        if log:
+            msg += f'; FMU log: "{log}"'
+        super().__init__(msg)
+
+
+_STATUS_NAMES = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Fatal", 5: "Pending"}
+
+
+class StepDiscardedError(FMUCallError):
+    """An FMU discarded a step (status Discard); vib does not retry with a smaller step."""
+
+
+class AlgebraicLoopError(VibError):
+    """An algebraic loop did not converge at a communication point."""
+
+    def __init__(
+        self,
+        loop: str,
+        time: float,
+        residual: float,
+        iterations: int,
+        *,
+        detail: str | None = None,
+    ) -> None:
+        self.loop = loop
+        self.time = time
+        self.residual = residual
+        self.iterations = iterations
+        msg = (
+            f"algebraic loop [{loop}] at t={time:.6f} s did not converge: "
+            f"residual {residual:.3e} after {iterations} iterations"
+        )
+        if detail:
+            msg += f" ({detail})"
+        super().__init__(msg)
+
+
+class CriteriaError(VibError, ValueError):
+    """Power criteria cannot be computed from the given signal or window."""
+
+
+class StudyError(VibError):
+    """A comparison study is misconfigured, or a run of it failed."""
