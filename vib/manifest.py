@@ -1,0 +1,745 @@
+"""Stage 1: architecture manifest (YAML) -> :class:`Architecture`.
+
+A manifest names components (an FMU path relative to the manifest, or the name of a
+reference FMU), summing nodes, connections, profile bindings, power probes, the fuel
+signals, the time grid and the loop solver settings. It may include reusable system
+fragments (``systems:``) under an instance prefix: the components of a fragment instance
+``epgs1`` are named ``epgs1/gen``, its nodes ``epgs1/bus``, and its exposed ports are
+referred to as ``epgs1.<port>``.
+
+Every problem in a file is reported at once, each as ``file:line: field: message``; the
+line comes from the YAML node marks of :func:`yaml.compose`.
+
+Variables are written ``instance.variable``: the instance name is everything before the
+first dot (instance names never contain dots), the variable is the rest (FMU variable
+names may contain dots, e.g. Modelica's ``shaft.tau``).
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+)
+
+from vib.errors import ManifestError, Problem
+
+__all__ = [
+    "Architecture",
+    "ComponentDecl",
+    "ConnectionDecl",
+    "Domain",
+    "InputBinding",
+    "NodeDecl",
+    "NodeInput",
+    "ProbeDecl",
+    "load_architecture",
+    "split_ref",
+]
+
+Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
+Scalar = float | int | bool | str
+
+_FROZEN = ConfigDict(extra="forbid", frozen=True)
+
+
+def split_ref(ref: str) -> tuple[str, str]:
+    """Split ``instance.variable`` at the first dot; a bare name is a node (variable '')."""
+    instance, _, variable = ref.partition(".")
+    return instance, variable
+
+
+def _parse_arrow(value: Any) -> Any:
+    """Accept the short form ``"a.x -> b.y"`` for a connection."""
+    if isinstance(value, str):
+        if "->" not in value:
+            msg = f"expected 'source -> target' (got {value!r})"
+            raise ValueError(msg)
+        src, _, dst = value.partition("->")
+        return {"from": src.strip(), "to": dst.strip()}
+    return value
+
+
+def _parse_node_input(value: Any) -> Any:
+    if isinstance(value, str):
+        return {"from": value}
+    return value
+
+
+class Grid(BaseModel):
+    """Communication grid: t_k = start + k * step; start/stop default to the profile's."""
+
+    model_config = _FROZEN
+    start: float | None = Field(None, description="start time [s]; default: profile start")
+    stop: float | None = Field(None, description="stop time [s]; default: profile end")
+    step: float = Field(gt=0, description="communication step size h [s]")
+
+
+class Solver(BaseModel):
+    """Algebraic-loop solver settings."""
+
+    model_config = _FROZEN
+    tolerance: float = Field(1e-10, gt=0, description="relative residual tolerance [1]")
+    abs_tolerance: float = Field(1e-12, ge=0, description="absolute residual tolerance")
+    max_iterations: int = Field(50, gt=0, description="Newton iterations per loop solve")
+    method: Literal["newton", "broyden", "hybr"] = Field(
+        "newton", description="newton: finite-difference Newton; broyden/hybr: scipy.optimize.root"
+    )
+
+
+class Record(BaseModel):
+    """What the run records."""
+
+    model_config = _FROZEN
+    decimation: int = Field(1, gt=0, description="record every n-th communication point")
+    variables: tuple[str, ...] = Field((), description="extra instance.variable to record")
+
+
+class ComponentDecl(BaseModel):
+    """One FMU instance."""
+
+    model_config = _FROZEN
+    fmu: str = Field(description="reference FMU name (e.g. 'Generator') or path to a .fmu file")
+    fmi_version: Literal[2, 3] | None = Field(None, description="preferred FMI version")
+    role: str | None = Field(None, description="role contract the FMU fulfils")
+    parameters: dict[str, Scalar] = Field(default_factory=dict)
+    unconnected: Literal["allow", "error"] | tuple[str, ...] = Field(
+        "error", description="inputs allowed to stay at their start value ('allow' = all)"
+    )
+    map: dict[str, str] = Field(
+        default_factory=dict, description="role variable name -> this FMU's variable name"
+    )
+    description: str = ""
+
+
+class NodeInput(BaseModel):
+    """One summand of a node: ``gain * source``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    source: str = Field(alias="from")
+    gain: float = 1.0
+
+
+class NodeDecl(BaseModel):
+    """A summing junction: bus, shaft/gearbox, hydraulic circuit or bleed manifold."""
+
+    model_config = _FROZEN
+    domain: Domain
+    inputs: tuple[Annotated[NodeInput, BeforeValidator(_parse_node_input)], ...] = ()
+    unit: str | None = Field(None, description="unit of the sum; default: the first input's")
+    description: str = ""
+
+
+class ConnectionDecl(BaseModel):
+    """``target = gain * convert(source) + offset``: unit conversion first, then gain/offset."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    source: str = Field(alias="from")
+    target: str = Field(alias="to")
+    gain: float = 1.0
+    offset: float = Field(0.0, description="offset in the target's unit")
+    suppress_unit_conversion: bool = False
+
+
+class InputBinding(BaseModel):
+    """A profile channel driving a component input (and its derivative inputs)."""
+
+    model_config = _FROZEN
+    channel: str
+    to: str
+    derivatives: tuple[str, ...] = Field(
+        (), max_length=2, description="inputs fed with the 1st and 2nd time derivative"
+    )
+    gain: float = 1.0
+    offset: float = 0.0
+
+
+class ProbeDecl(BaseModel):
+    """A power signal assessed with the seed's criteria."""
+
+    model_config = _FROZEN
+    signal: str
+    domain: Domain
+    window: float = Field(gt=0, description="moving-average window T [s]")
+    description: str = ""
+
+
+class SystemInstance(BaseModel):
+    """A reusable system fragment included under an instance prefix."""
+
+    model_config = _FROZEN
+    file: str
+    parameters: dict[str, Scalar] = Field(
+        default_factory=dict, description="'component.parameter' overrides inside the system"
+    )
+
+
+class _Body(BaseModel):
+    """What both manifests and system fragments may contain."""
+
+    model_config = _FROZEN
+    components: dict[str, ComponentDecl] = Field(default_factory=dict)
+    nodes: dict[str, NodeDecl] = Field(default_factory=dict)
+    connections: tuple[Annotated[ConnectionDecl, BeforeValidator(_parse_arrow)], ...] = ()
+    inputs: tuple[InputBinding, ...] = ()
+    probes: dict[str, ProbeDecl] = Field(default_factory=dict)
+    fuel: tuple[str, ...] = ()
+    systems: dict[str, SystemInstance] = Field(default_factory=dict)
+
+
+class _ManifestFile(_Body):
+    name: str
+    description: str = ""
+    profile: str | None = None
+    grid: Grid
+    solver: Solver = Field(default_factory=Solver)  # type: ignore[arg-type]
+    record: Record = Field(default_factory=Record)  # type: ignore[arg-type]
+
+
+class _SystemFile(_Body):
+    system: str
+    description: str = ""
+    ports: dict[str, str] = Field(
+        default_factory=dict, description="port name -> internal 'comp.var' or node name"
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class Architecture:
+    """A flattened, validated architecture (systems expanded, paths absolute).
+
+    Attributes
+    ----------
+    sources
+        ``dotted field -> (file, line)`` for error messages of later stages, e.g.
+        ``"components.gen.parameters.R" -> ("arch.yaml", 12)``.
+    """
+
+    name: str
+    description: str
+    path: Path
+    profile: Path | None
+    grid: Grid
+    solver: Solver
+    record: Record
+    components: Mapping[str, ComponentDecl]
+    fmu_paths: Mapping[str, Path | None]
+    nodes: Mapping[str, NodeDecl]
+    connections: tuple[ConnectionDecl, ...]
+    inputs: tuple[InputBinding, ...]
+    probes: Mapping[str, ProbeDecl]
+    fuel: tuple[str, ...]
+    files: tuple[Path, ...]
+    sources: Mapping[str, tuple[str, int]] = field(default_factory=dict, compare=False)
+    labels: Mapping[str, str] = field(default_factory=dict, compare=False)
+
+    def where(self, loc: str) -> tuple[str | None, int | None]:
+        """Return (file, line) of a dotted field, falling back to its closest parent."""
+        key = loc
+        while key:
+            if key in self.sources:
+                return self.sources[key]
+            key = key.rpartition(".")[0]
+        return str(self.path), None
+
+    def problem(self, loc: str, message: str) -> Problem:
+        """Build a :class:`Problem` located at a dotted manifest field."""
+        path, line = self.where(loc)
+        key = loc
+        while key and key not in self.labels:
+            key = key.rpartition(".")[0]
+        label = self.labels[key] + loc[len(key):] if key else loc
+        return Problem(message, path=path, line=line, loc=label)
+
+    def canonical(self) -> dict[str, Any]:
+        """A JSON-able description that identifies the architecture (for hashing)."""
+        return {
+            "name": self.name,
+            "grid": self.grid.model_dump(),
+            "solver": self.solver.model_dump(),
+            "record": self.record.model_dump(),
+            "components": {
+                k: {**v.model_dump(), "fmu_path": str(self.fmu_paths[k] or "")}
+                for k, v in sorted(self.components.items())
+            },
+            "nodes": {k: v.model_dump() for k, v in sorted(self.nodes.items())},
+            "connections": [c.model_dump() for c in self.connections],
+            "inputs": [b.model_dump() for b in self.inputs],
+            "probes": {k: v.model_dump() for k, v in sorted(self.probes.items())},
+            "fuel": list(self.fuel),
+            "profile": str(self.profile) if self.profile else None,
+        }
+
+    def digest(self) -> str:
+        """SHA-256 of the canonical description after includes."""
+        text = json.dumps(self.canonical(), sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def with_parameters(self, overrides: Mapping[str, Scalar]) -> Architecture:
+        """Return a copy with ``component.parameter`` start values overridden."""
+        components = dict(self.components)
+        problems = []
+        for key, value in overrides.items():
+            comp, var = split_ref(key)
+            if comp not in components or not var:
+                problems.append(
+                    Problem(
+                        f"unknown component in parameter override {key!r}"
+                        + _suggest(comp, components),
+                        path=str(self.path),
+                    )
+                )
+                continue
+            decl = components[comp]
+            components[comp] = decl.model_copy(update={"parameters": {**decl.parameters, var: value}})
+        if problems:
+            raise ManifestError(problems)
+        return _replace(self, components=components)
+
+
+def _replace(arch: Architecture, **changes: Any) -> Architecture:
+    values = {name: getattr(arch, name) for name in Architecture.__dataclass_fields__}
+    values.update(changes)
+    return Architecture(**values)
+
+
+def _suggest(name: str, choices: Any) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
+    return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
+
+
+# ---------------------------------------------------------------------------------------
+# YAML with line numbers
+
+
+def _line_map(node: yaml.Node, prefix: tuple[Any, ...] = ()) -> Iterator[tuple[tuple[Any, ...], int]]:
+    """Yield (path, 1-based line) for every node of a composed YAML document."""
+    yield prefix, node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        for key, value in node.value:
+            k = key.value
+            yield (*prefix, k), key.start_mark.line + 1
+            for sub, line in _line_map(value, (*prefix, k)):
+                if sub != (*prefix, k):
+                    yield sub, line
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            yield from _line_map(item, (*prefix, i))
+
+
+def _read_yaml(path: Path) -> tuple[Any, dict[tuple[Any, ...], int]]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ManifestError([Problem("file not found", path=str(path))]) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ManifestError([Problem(f"cannot read file: {e}", path=str(path))]) from e
+    try:
+        node = yaml.compose(text)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        line = mark.line + 1 if mark is not None else None
+        reason = getattr(e, "problem", None) or str(e)
+        raise ManifestError([Problem(f"invalid YAML: {reason}", path=str(path), line=line)]) from e
+    lines = dict(_line_map(node)) if node is not None else {}
+    return data, lines
+
+
+def _pydantic_problems(
+    error: ValidationError, path: Path, lines: Mapping[tuple[Any, ...], int]
+) -> list[Problem]:
+    problems = []
+    for err in error.errors():
+        # pydantic inserts validator/union-member names such as "function-before[...]" or
+        # "str" into loc; keep only the parts that address the data
+        loc = tuple(p for p in err["loc"] if isinstance(p, int) or "[" not in p)
+        line = None
+        for n in range(len(loc), -1, -1):
+            if loc[:n] in lines:
+                line = lines[loc[:n]]
+                break
+        dotted = _dotted(loc)
+        message = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            message = "unknown field"
+        elif err["type"] == "missing":
+            message = "field required"
+        if "input" in err and err["type"] not in ("missing", "extra_forbidden") and "(got" not in message:
+            got = err["input"]
+            if not isinstance(got, dict | list):
+                message += f" (got {got!r})"
+        problems.append(Problem(message, path=str(path), line=line, loc=dotted))
+    return problems
+
+
+def _name_problems(data: Mapping[str, Any], path: Path, lines: Mapping[tuple[Any, ...], int]) -> list[Problem]:
+    """Instance names may not contain the characters that separate references."""
+    problems = []
+    for section in ("components", "nodes", "systems"):
+        entries = data.get(section)
+        if not isinstance(entries, dict):
+            continue
+        for name in entries:
+            text = str(name)
+            if not text or any(c in text for c in "./ ") or "->" in text:
+                problems.append(
+                    Problem(
+                        f"invalid name {text!r}: names may not contain '.', '/', ' ' or '->'",
+                        path=str(path),
+                        line=lines.get((section, name)),
+                        loc=f"{section}.{text}",
+                    )
+                )
+    return problems
+
+
+def _validate(cls: type[_Body], data: Any, path: Path, lines: Mapping[tuple[Any, ...], int]) -> Any:
+    if not isinstance(data, dict):
+        raise ManifestError([Problem("expected a mapping at the top level", path=str(path), line=1)])
+    problems = _name_problems(data, path, lines)
+    try:
+        model = cls.model_validate(data)
+    except ValidationError as e:
+        problems += _pydantic_problems(e, path, lines)
+        model = None
+    if problems:
+        raise ManifestError(sorted(problems, key=lambda p: (p.path or "", p.line or 0)))
+    return model
+
+
+def _dotted(loc: tuple[Any, ...]) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Loading and flattening
+
+
+@dataclass
+class _Flat:
+    components: dict[str, ComponentDecl] = field(default_factory=dict)
+    fmu_paths: dict[str, Path | None] = field(default_factory=dict)
+    nodes: dict[str, NodeDecl] = field(default_factory=dict)
+    connections: list[ConnectionDecl] = field(default_factory=list)
+    inputs: list[InputBinding] = field(default_factory=list)
+    probes: dict[str, ProbeDecl] = field(default_factory=dict)
+    fuel: list[str] = field(default_factory=list)
+    files: list[Path] = field(default_factory=list)
+    sources: dict[str, tuple[str, int]] = field(default_factory=dict)
+    labels: dict[str, str] = field(default_factory=dict)
+    reported: set[str] = field(default_factory=set)
+    problems: list[Problem] = field(default_factory=list)
+
+
+def _is_path(fmu: str) -> bool:
+    return fmu.lower().endswith(".fmu") or "/" in fmu or "\\" in fmu
+
+
+def load_architecture(path: str | Path) -> Architecture:
+    """Read, validate and flatten an architecture manifest.
+
+    Parameters
+    ----------
+    path
+        The manifest YAML file.
+
+    Returns
+    -------
+    Architecture
+        Systems expanded under their prefixes, FMU paths resolved relative to the file that
+        names them, the profile path resolved relative to the manifest.
+
+    Raises
+    ------
+    ManifestError
+        Listing every problem found, each ``file:line: field: message``.
+    """
+    path = Path(path)
+    data, lines = _read_yaml(path)
+    model = _validate(_ManifestFile, data, path, lines)
+    flat = _Flat()
+    for key, line in lines.items():
+        if key and key[0] in ("name", "description", "profile", "grid", "solver", "record"):
+            flat.sources[_dotted(key)] = (str(path), line)
+    _flatten(model, path, lines, "", flat, stack=(path.resolve(),), overrides={})
+    profile = None
+    if model.profile is not None:
+        profile = (path.parent / model.profile).resolve()
+    arch = Architecture(
+        name=model.name,
+        description=model.description,
+        path=path,
+        profile=profile,
+        grid=model.grid,
+        solver=model.solver,
+        record=model.record,
+        components=flat.components,
+        fmu_paths=flat.fmu_paths,
+        nodes=flat.nodes,
+        connections=tuple(flat.connections),
+        inputs=tuple(flat.inputs),
+        probes=flat.probes,
+        fuel=tuple(flat.fuel),
+        files=tuple(flat.files),
+        sources=flat.sources,
+        labels=flat.labels,
+    )
+    flat.problems += _check_references(arch, flat.reported)
+    if flat.problems:
+        raise ManifestError(flat.problems)
+    return arch
+
+
+def _flatten(
+    body: _Body,
+    path: Path,
+    lines: Mapping[tuple[Any, ...], int],
+    prefix: str,
+    flat: _Flat,
+    stack: tuple[Path, ...],
+    overrides: Mapping[str, Scalar],
+) -> None:
+    """Add the content of one file to ``flat`` under ``prefix`` (``'' `` or ``'sys/'``)."""
+    flat.files.append(path)
+    file = str(path)
+
+    def src(key: tuple[Any, ...], dotted: str) -> None:
+        flat.labels[dotted] = _dotted(key)
+        line = None
+        for n in range(len(key), -1, -1):
+            if key[:n] in lines:
+                line = lines[key[:n]]
+                break
+        if line is not None:
+            flat.sources[dotted] = (file, line)
+
+    # names of this file's instances -> flat names; system ports resolved by the parent
+    local_systems: dict[str, dict[str, str]] = {}
+    for sys_name, inst in body.systems.items():
+        sys_path = (path.parent / inst.file).resolve()
+        src(("systems", sys_name), f"systems.{prefix}{sys_name}")
+        if sys_path in stack:
+            flat.problems.append(
+                Problem(
+                    f"include cycle: {' -> '.join(p.name for p in (*stack, sys_path))}",
+                    path=file,
+                    line=lines.get(("systems", sys_name, "file")),
+                    loc=f"systems.{sys_name}.file",
+                )
+            )
+            continue
+        try:
+            data, sub_lines = _read_yaml(sys_path)
+        except ManifestError as e:
+            flat.problems += [
+                Problem(
+                    f"cannot include {inst.file}: {p}",
+                    path=file,
+                    line=lines.get(("systems", sys_name, "file")),
+                    loc=f"systems.{sys_name}.file",
+                )
+                for p in e.problems
+            ]
+            continue
+        try:
+            sub = _validate(_SystemFile, data, sys_path, sub_lines)
+        except ManifestError as e:
+            flat.problems += e.problems
+            continue
+        sub_prefix = f"{prefix}{sys_name}/"
+        sub_overrides = {f"{sub_prefix}{k}": v for k, v in inst.parameters.items()}
+        for k in inst.parameters:
+            comp = split_ref(k)[0]
+            if comp not in sub.components:
+                flat.problems.append(
+                    Problem(
+                        f"unknown component {comp!r} in system '{sub.system}'"
+                        + _suggest(comp, sub.components),
+                        path=file,
+                        line=lines.get(("systems", sys_name, "parameters", k)),
+                        loc=f"systems.{sys_name}.parameters.{k}",
+                    )
+                )
+        _flatten(
+            sub, sys_path, sub_lines, sub_prefix, flat, (*stack, sys_path), {**overrides, **sub_overrides}
+        )
+        local_systems[sys_name] = {
+            port: _prefix_ref(target, sub_prefix) for port, target in sub.ports.items()
+        }
+        for port in sub.ports:
+            flat.sources[f"ports.{sub_prefix}{port}"] = (str(sys_path), sub_lines.get(("ports", port), 1))
+
+    def resolve(ref: str, loc: str) -> str:
+        """Map a reference written in this file to its flat name."""
+        inst, var = split_ref(ref)
+        if inst in local_systems:
+            port_map = local_systems[inst]
+            if var not in port_map:
+                flat.reported.add(ref)
+                flat.problems.append(
+                    Problem(
+                        f"system instance '{inst}' has no port {var!r}"
+                        + _suggest(var, port_map)
+                        + (f"; ports: {', '.join(sorted(port_map))}" if port_map else "; it has no ports"),
+                        path=file,
+                        line=flat.sources.get(loc, (file, None))[1],
+                        loc=flat.labels.get(loc, loc),
+                    )
+                )
+                return ref
+            return port_map[var]
+        return _prefix_ref(ref, prefix)
+
+    for name, decl in body.components.items():
+        flat_name = f"{prefix}{name}"
+        params = dict(decl.parameters)
+        for key, value in overrides.items():
+            comp, var = split_ref(key)
+            if comp == flat_name:
+                params[var] = value
+        fmu_path = (path.parent / decl.fmu).resolve() if _is_path(decl.fmu) else None
+        flat.components[flat_name] = decl.model_copy(update={"parameters": params})
+        flat.fmu_paths[flat_name] = fmu_path
+        src(("components", name), f"components.{flat_name}")
+        for key in ("fmu", "fmi_version", "role", "unconnected", "map"):
+            src(("components", name, key), f"components.{flat_name}.{key}")
+        for p in decl.parameters:
+            src(("components", name, "parameters", p), f"components.{flat_name}.parameters.{p}")
+        for k in decl.map:
+            src(("components", name, "map", k), f"components.{flat_name}.map.{k}")
+
+    node_inputs_added: dict[str, list[NodeInput]] = {}
+    for name, node in body.nodes.items():
+        flat_name = f"{prefix}{name}"
+        src(("nodes", name), f"nodes.{flat_name}")
+        ins = []
+        for i, ni in enumerate(node.inputs):
+            loc = f"nodes.{flat_name}.inputs[{i}]"
+            src(("nodes", name, "inputs", i), loc)
+            ins.append(ni.model_copy(update={"source": resolve(ni.source, loc)}))
+        flat.nodes[flat_name] = node.model_copy(update={"inputs": tuple(ins)})
+
+    for i, conn in enumerate(body.connections):
+        loc_base = f"connections[{len(flat.connections)}]"
+        src(("connections", i), loc_base)
+        source = resolve(conn.source, loc_base)
+        target = resolve(conn.target, loc_base)
+        if target in flat.nodes and "." not in target:
+            # connecting into a node (e.g. a system's exposed bus) adds a summand
+            added = node_inputs_added.setdefault(target, [])
+            index = len(flat.nodes[target].inputs) + len(added)
+            src(("connections", i), f"nodes.{target}.inputs[{index}]")
+            added.append(NodeInput(source=source, gain=conn.gain))
+            continue
+        flat.connections.append(conn.model_copy(update={"source": source, "target": target}))
+
+    for node_name, extra in node_inputs_added.items():
+        node = flat.nodes[node_name]
+        flat.nodes[node_name] = node.model_copy(update={"inputs": (*node.inputs, *extra)})
+
+    for i, binding in enumerate(body.inputs):
+        loc = f"inputs[{len(flat.inputs)}]"
+        src(("inputs", i), loc)
+        flat.inputs.append(
+            binding.model_copy(
+                update={
+                    "to": resolve(binding.to, loc),
+                    "derivatives": tuple(resolve(d, loc) for d in binding.derivatives),
+                }
+            )
+        )
+
+    for name, probe in body.probes.items():
+        flat_name = f"{prefix}{name}"
+        loc = f"probes.{flat_name}"
+        src(("probes", name), loc)
+        flat.probes[flat_name] = probe.model_copy(update={"signal": resolve(probe.signal, loc)})
+
+    for i, f in enumerate(body.fuel):
+        loc = f"fuel[{len(flat.fuel)}]"
+        src(("fuel", i), loc)
+        flat.fuel.append(resolve(f, loc))
+
+
+def _prefix_ref(ref: str, prefix: str) -> str:
+    return f"{prefix}{ref}" if prefix else ref
+
+
+def _check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
+    """Structural checks that need no FMU: references name existing instances/nodes."""
+    problems: list[Problem] = []
+    comps = arch.components
+    nodes = arch.nodes
+
+    def check_source(ref: str, loc: str) -> None:
+        if ref in reported:
+            return
+        inst, var = split_ref(ref)
+        if not var:
+            if inst not in nodes:
+                problems.append(
+                    arch.problem(
+                        loc,
+                        f"unknown node {inst!r}" + _suggest(inst, [*nodes, *comps])
+                        + " (a variable is written 'instance.variable')",
+                    )
+                )
+        elif inst not in comps:
+            problems.append(arch.problem(loc, f"unknown component {inst!r}" + _suggest(inst, comps)))
+
+    def check_target(ref: str, loc: str) -> None:
+        if ref in reported:
+            return
+        inst, var = split_ref(ref)
+        if not var:
+            problems.append(
+                arch.problem(loc, f"target {ref!r} must be 'instance.variable' (an FMU input)")
+            )
+        elif inst not in comps:
+            problems.append(arch.problem(loc, f"unknown component {inst!r}" + _suggest(inst, comps)))
+
+    for name, node in nodes.items():
+        if not node.inputs:
+            problems.append(arch.problem(f"nodes.{name}", "node has no inputs"))
+        for i, ni in enumerate(node.inputs):
+            check_source(ni.source, f"nodes.{name}.inputs[{i}]")
+    for i, conn in enumerate(arch.connections):
+        check_source(conn.source, f"connections[{i}]")
+        check_target(conn.target, f"connections[{i}]")
+    for i, b in enumerate(arch.inputs):
+        check_target(b.to, f"inputs[{i}]")
+        for d in b.derivatives:
+            check_target(d, f"inputs[{i}]")
+    for name, probe in arch.probes.items():
+        check_source(probe.signal, f"probes.{name}")
+    for i, f in enumerate(arch.fuel):
+        check_source(f, f"fuel[{i}]")
+    if arch.grid.start is not None and arch.grid.stop is not None and arch.grid.stop <= arch.grid.start:
+        problems.append(
+            arch.problem(
+                "grid.stop",
+                f"stop must be after start (got start={arch.grid.start}, stop={arch.grid.stop})",
+            )
+        )
+    if arch.profile is None and (arch.grid.start is None or arch.grid.stop is None):
+        problems.append(arch.problem("grid", "no profile given, so grid.start and grid.stop are required"))
+    return problems
