@@ -18,6 +18,7 @@ __all__ = [
     "FMUCallError",
     "FMULoadError",
     "ManifestError",
+    "NonFiniteValueError",
     "Problem",
     "ProfileError",
     "StepDiscardedError",
@@ -194,3 +195,15 @@ class CriteriaError(VibError, ValueError):
 
 class StudyError(VibError):
     """A comparison study is misconfigured, or a run of it failed."""
+
+
+class NonFiniteValueError(VibError):
+    """A signal became NaN or infinite at a communication point."""
+
+    def __init__(self, instance: str, variables: Sequence[str], time: float) -> None:
+        self.instance = instance
+        self.variables = tuple(variables)
+        self.time = time
+        super().__init__(
+            f"{instance} at t={time:.6f} s: non-finite value(s): {', '.join(self.variables)}"
+        )
