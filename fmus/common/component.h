@@ -1,0 +1,162 @@
+/*
+ * vib reference-FMU framework: the contract between the FMI glue (fmus/common/)
+ * and one component's physics (fmus/<Name>/model.c).
+ *
+ * The framework owns every fmi2* / fmi3* entry point, the mode state machine,
+ * status escalation, logging, FMU state save/restore and serialization.
+ * A component supplies config.h (identifier, token, ValueReference, ModelData)
+ * and the five model callbacks declared at the end of this file.
+ *
+ * Value reference 0 is reserved for the independent variable `time`; the
+ * framework answers it, model.c never sees it.
+ */
+#ifndef VIB_COMPONENT_H
+#define VIB_COMPONENT_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "config.h"
+
+#ifndef MODEL_IDENTIFIER
+#error "config.h must define MODEL_IDENTIFIER"
+#endif
+#ifndef INSTANTIATION_TOKEN
+#error "config.h must define INSTANTIATION_TOKEN"
+#endif
+
+#if defined(__GNUC__)
+#define VIB_PRINTF(fmt_index, first_arg) __attribute__((format(printf, fmt_index, first_arg)))
+#else
+#define VIB_PRINTF(fmt_index, first_arg)
+#endif
+
+/* Stringify a macro's value: VIB_STR(MODEL_IDENTIFIER) -> "Engine". */
+#define VIB_STR_(x) #x
+#define VIB_STR(x) VIB_STR_(x)
+
+/* Same numbers as fmi2Status / fmi3Status. */
+typedef enum { OK = 0, Warning = 1, Discard = 2, Error = 3, Fatal = 4 } Status;
+
+/* Modes are bits so that a set of allowed modes is one mask. */
+typedef enum {
+    ModeInstantiated = 1 << 0,
+    ModeInitialization = 1 << 1,
+    ModeStep = 1 << 2,        /* FMI 2 "stepComplete", FMI 3 "Step Mode" */
+    ModeStepFailed = 1 << 3,  /* doStep returned Discard */
+    ModeTerminated = 1 << 4,
+    ModeError = 1 << 5,       /* unusable until Reset / SetFMUState / Free */
+    ModeFatal = 1 << 6        /* only Free is allowed */
+} Mode;
+
+typedef struct ModelInstance ModelInstance;
+
+/* The api file (fmi2_api.c / fmi3_api.c) forwards a formatted message to the FMI logger. */
+typedef void (*LogSink)(ModelInstance *comp, Status status, const char *category,
+                        const char *message);
+
+#define VIB_LAST_ERROR_LEN 1024
+
+struct ModelInstance {
+    char *instanceName;
+    int fmiVersion;                 /* 2 or 3 */
+    Mode mode;
+    const char *function;           /* FMI function being executed, prefixes every log */
+
+    /* logger: generic function pointer, cast back by the api file that stored it */
+    void (*fmiLogger)(void);
+    void *environment;
+    LogSink logSink;
+    bool loggingOn;                 /* debug logging (logInfo); errors are always logged */
+    char lastError[VIB_LAST_ERROR_LEN];
+
+    /* time: t = segmentStart + segmentSteps * segmentStep while h stays constant */
+    double time;
+    double startTime;
+    double stopTime;
+    bool stopTimeDefined;
+    double segmentStart;
+    double segmentStep;
+    uint64_t segmentSteps;
+
+    bool valuesDirty;               /* calculateValues runs lazily on the next get or step */
+    ModelData modelData;
+};
+
+/* Access a field of the instance's ModelData: M(P_shaft). */
+#define M(v) (comp->modelData.v)
+
+/* Log an error through the FMU's logger (always) and keep it as comp->lastError. */
+void logError(ModelInstance *comp, const char *fmt, ...) VIB_PRINTF(2, 3);
+
+/* Log an informational message (category logEvents) when debug logging is on. */
+void logInfo(ModelInstance *comp, const char *fmt, ...) VIB_PRINTF(2, 3);
+
+/* True while parameters may be set: Instantiated and Initialization mode. */
+bool isParameterSettable(ModelInstance *comp);
+
+/* Helpers for model.c's get/set switch: each logs an error naming the variable and its
+ * value reference and returns Error. */
+Status refuseOutput(ModelInstance *comp, ValueReference vr, const char *name);
+Status refuseParameter(ModelInstance *comp, ValueReference vr, const char *name);
+Status refuseUnknown(ModelInstance *comp, ValueReference vr);
+
+/* ---- implemented by every fmus/<Name>/model.c -------------------------------------- */
+
+/* Set the start value of every variable in comp->modelData (inputs, parameters, states, outputs). */
+void setStartValues(ModelInstance *comp);
+
+/* Compute every output from the inputs, parameters and states. */
+Status calculateValues(ModelInstance *comp);
+
+/* Read one variable; unknown value reference -> logError naming it and return Error. */
+Status getFloat64(ModelInstance *comp, ValueReference vr, double *value);
+
+/* Write one variable; refuses unknown value references, outputs, and parameters when
+ * !isParameterSettable(comp), each with a logError naming the value reference. */
+Status setFloat64(ModelInstance *comp, ValueReference vr, double value);
+
+/* Advance the states over [t, t + h] with the inputs held at their values at t. */
+Status doStep(ModelInstance *comp, double t, double h);
+
+/* ---- framework internals shared by fmi2_api.c and fmi3_api.c ------------------------- */
+
+#define VIB_MODES_ALL                                                                  \
+    (ModeInstantiated | ModeInitialization | ModeStep | ModeStepFailed | ModeTerminated | \
+     ModeError | ModeFatal)
+#define VIB_MASK_SET (ModeInstantiated | ModeInitialization | ModeStep)
+#define VIB_MASK_GET (ModeInitialization | ModeStep | ModeStepFailed | ModeTerminated | ModeError)
+#define VIB_MASK_STATE \
+    (ModeInstantiated | ModeInitialization | ModeStep | ModeStepFailed | ModeTerminated | ModeError)
+#define VIB_MASK_TERMINATE (ModeStep | ModeStepFailed | ModeError)
+#define VIB_MASK_NOT_FATAL (VIB_MODES_ALL & ~ModeFatal)
+
+ModelInstance *vibCreateInstance(const char *instanceName, int fmiVersion, void (*fmiLogger)(void),
+                                 void *environment, LogSink logSink, bool loggingOn);
+void vibFreeInstance(ModelInstance *comp);
+const char *vibModeName(Mode mode);
+
+/* Enter function `function`: false (and Error logged, mode -> Error) if not allowed in mode. */
+bool vibBegin(ModelInstance *comp, const char *function, unsigned allowedModes);
+/* Apply status escalation (Error -> ModeError, Fatal -> ModeFatal) and return status. */
+Status vibEnd(ModelInstance *comp, Status status);
+
+void vibSetupExperiment(ModelInstance *comp, double startTime, bool stopTimeDefined,
+                        double stopTime);
+void vibReset(ModelInstance *comp);
+Status vibGetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr, double value[]);
+Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
+                     const double value[]);
+Status vibDoStep(ModelInstance *comp, double t, double h);
+Status vibNotSupported(ModelInstance *comp, const char *what);
+
+/* FMU state: an opaque heap snapshot; serialization is a checked memcpy of it. */
+Status vibGetState(ModelInstance *comp, void **state);
+Status vibSetState(ModelInstance *comp, const void *state);
+Status vibFreeState(ModelInstance *comp, void **state);
+size_t vibSerializedSize(void);
+Status vibSerialize(ModelInstance *comp, const void *state, char *buffer, size_t size);
+Status vibDeserialize(ModelInstance *comp, const char *buffer, size_t size, void **state);
+
+#endif /* VIB_COMPONENT_H */

@@ -1,0 +1,18 @@
+"""Shared pytest fixtures. Keep this small; component helpers live in fmu_harness.py."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from fmu_harness import LazyFMUs
+
+
+@pytest.fixture(scope="session")
+def built_fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, int], Path]:
+    """Reference FMUs built from ``fmus/`` into a session temp dir: ``{(name, 2 | 3): path}``.
+
+    Every component in ``vib.fmu_build.reference_names()`` can be looked up for FMI 2 and 3;
+    each is compiled once per session, on first use (tests never download anything).
+    """
+    return LazyFMUs(tmp_path_factory.mktemp("reference_fmus"))
