@@ -195,7 +195,10 @@ class _Body(BaseModel):
     connections: tuple[Annotated[ConnectionDecl, BeforeValidator(_parse_arrow)], ...] = ()
     inputs: tuple[InputBinding, ...] = ()
     probes: dict[str, ProbeDecl] = Field(default_factory=dict)
-    fuel: tuple[str, ...] = ()
+    fuel: tuple[str, ...] = Field((), description="fuel-flow increase signals [kg/s], summed")
+    baseline_fuel: tuple[str, ...] = Field(
+        (), description="baseline fuel-flow signals [kg/s] (no offtake), summed, for the % figure"
+    )
     systems: dict[str, SystemInstance] = Field(default_factory=dict)
 
 
@@ -241,6 +244,7 @@ class Architecture:
     inputs: tuple[InputBinding, ...]
     probes: Mapping[str, ProbeDecl]
     fuel: tuple[str, ...]
+    baseline_fuel: tuple[str, ...]
     files: tuple[Path, ...]
     sources: Mapping[str, tuple[str, int]] = field(default_factory=dict, compare=False)
     labels: Mapping[str, str] = field(default_factory=dict, compare=False)
@@ -279,6 +283,7 @@ class Architecture:
             "inputs": [b.model_dump() for b in self.inputs],
             "probes": {k: v.model_dump() for k, v in sorted(self.probes.items())},
             "fuel": list(self.fuel),
+            "baseline_fuel": list(self.baseline_fuel),
             "profile": str(self.profile) if self.profile else None,
         }
 
@@ -443,6 +448,7 @@ class _Flat:
     inputs: list[InputBinding] = field(default_factory=list)
     probes: dict[str, ProbeDecl] = field(default_factory=dict)
     fuel: list[str] = field(default_factory=list)
+    baseline_fuel: list[str] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
     sources: dict[str, tuple[str, int]] = field(default_factory=dict)
     labels: dict[str, str] = field(default_factory=dict)
@@ -499,6 +505,7 @@ def load_architecture(path: str | Path) -> Architecture:
         inputs=tuple(flat.inputs),
         probes=flat.probes,
         fuel=tuple(flat.fuel),
+        baseline_fuel=tuple(flat.baseline_fuel),
         files=tuple(flat.files),
         sources=flat.sources,
         labels=flat.labels,
@@ -678,6 +685,10 @@ def _flatten(
         loc = f"fuel[{len(flat.fuel)}]"
         src(("fuel", i), loc)
         flat.fuel.append(resolve(f, loc))
+    for i, f in enumerate(body.baseline_fuel):
+        loc = f"baseline_fuel[{len(flat.baseline_fuel)}]"
+        src(("baseline_fuel", i), loc)
+        flat.baseline_fuel.append(resolve(f, loc))
 
 
 def _prefix_ref(ref: str, prefix: str) -> str:
@@ -733,6 +744,8 @@ def _check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
         check_source(probe.signal, f"probes.{name}")
     for i, f in enumerate(arch.fuel):
         check_source(f, f"fuel[{i}]")
+    for i, f in enumerate(arch.baseline_fuel):
+        check_source(f, f"baseline_fuel[{i}]")
     if arch.grid.start is not None and arch.grid.stop is not None and arch.grid.stop <= arch.grid.start:
         problems.append(
             arch.problem(

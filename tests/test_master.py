@@ -1,0 +1,296 @@
+"""Master on pure-Python fakes: consistent communication points, loops, nodes, units, errors."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fakes import FakeFactory, FakeSpec
+from vib.errors import AlgebraicLoopError, FMUCallError, NonFiniteValueError, WiringError
+from vib.graph import Loop, wire
+from vib.manifest import load_architecture
+from vib.master import make_grid, simulate_wired
+from vib.units import Unit, parse_unit
+
+
+@dataclass
+class Channel:
+    name: str
+    si_unit: Unit
+    continuity: int = 2
+    treatment: str = "interpolate"
+    unit: str = ""
+
+
+@dataclass
+class FakeProfile:
+    """Analytic channels: name -> (f, f', f'') in SI."""
+
+    funcs: dict[str, tuple]
+    units: dict[str, str] = field(default_factory=dict)
+    start: float = 0.0
+    stop: float = 10.0
+    path: Path = Path("fake-profile")
+
+    @property
+    def channels(self) -> dict[str, Channel]:
+        return {n: Channel(n, parse_unit(self.units.get(n, "1"))) for n in self.funcs}
+
+    def evaluate(self, channel: str, times, derivative: int = 0):
+        return np.asarray(self.funcs[channel][derivative](np.asarray(times, dtype=float)), dtype=float)
+
+
+def arch_file(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "arch.yaml"
+    p.write_text(text)
+    return p
+
+
+def run(tmp_path, text, specs, profile=None, **grid):
+    arch = load_architecture(arch_file(tmp_path, text))
+    factory = FakeFactory(specs)
+    wired = wire(arch, factory.infos(), profile)
+    g = make_grid(wired, profile, **grid)
+    return simulate_wired(wired, profile, g, factory=factory), factory, wired
+
+
+GAIN = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"y": ("", ["u"])}, parameters={"k": ("", 1.0)},
+                fn=lambda i, p, s, t: {"y": p["k"] * i["u"]})
+
+
+def test_step_propagates_through_a_chain_within_the_same_point(tmp_path) -> None:
+    # a -> b -> c, each y = k*u, with direct feedthrough; the profile steps from 0 to 1 at
+    # t = 0.5. A consistent master shows c.y = ka*kb*kc*u(t_k) at the same t_k: no
+    # one-step delay per link (a Jacobi master would show the step at t_k + 2h).
+    text = """\
+name: chain
+grid: {start: 0, stop: 1, step: 0.1}
+components:
+  c: {fmu: x, parameters: {k: 5.0}}
+  b: {fmu: x, parameters: {k: 3.0}}
+  a: {fmu: x, parameters: {k: 2.0}}
+connections:
+  - b.y -> c.u
+  - a.y -> b.u
+inputs:
+  - {channel: s, to: a.u}
+"""
+    prof = FakeProfile({"s": (lambda t: (t >= 0.5 - 1e-12).astype(float), None, None)})
+    res, factory, wired = run(tmp_path, text, {"a": GAIN, "b": GAIN, "c": GAIN}, prof)
+    u = (res.time >= 0.5 - 1e-12).astype(float)
+    np.testing.assert_array_equal(res.signal("c.y"), 30.0 * u)
+    # evaluation order at every point is a, b, c although the manifest lists c first
+    gets = [e[1] for e in factory.log if e[0] == "get"]
+    assert gets[:3] == ["a", "b", "c"]
+    assert wired.loops == ()
+
+
+def test_time_grid_from_integers(tmp_path) -> None:
+    text = "name: t\ngrid: {start: 0.1, stop: 100.1, step: 0.1}\ncomponents:\n  a: {fmu: x, unconnected: allow}\n"
+    res, factory, _ = run(tmp_path, text, {"a": GAIN})
+    # t_k = t0 + k*h exactly as computed from k (no accumulated t += h drift)
+    np.testing.assert_array_equal(res.time, 0.1 + np.arange(1001) * 0.1)
+    steps = [e[2] for e in factory.log if e[0] == "step"]
+    assert len(steps) == 1000
+    assert steps[-1] == 0.1 + 999 * 0.1
+
+
+GEN = FakeSpec(
+    inputs={"I": ("A", 0.0)},
+    outputs={"V": ("V", ["I"]), "P": ("W", ["I"])},
+    parameters={"V0": ("V", 270.0), "R": ("Ohm", 0.1)},
+    fn=lambda i, p, s, t: {"V": p["V0"] - p["R"] * i["I"], "P": (p["V0"] - p["R"] * i["I"]) * i["I"]},
+)
+LOAD = FakeSpec(
+    inputs={"V": ("V", 270.0), "P_demand": ("W", 0.0)},
+    outputs={"I": ("A", None)},  # no dependency list: depends on every input
+    fn=lambda i, p, s, t: {"I": i["P_demand"] / i["V"]},
+)
+
+LOOP = """\
+name: loop
+grid: {start: 0, stop: 2, step: 0.5}
+solver: {tolerance: 1.0e-12, abs_tolerance: 0}
+components:
+  gen: {fmu: g}
+  l1: {fmu: l}
+  l2: {fmu: l}
+nodes:
+  bus: {domain: electric, inputs: [l1.I, {from: l2.I, gain: 1.0}]}
+connections:
+  - bus -> gen.I
+  - gen.V -> l1.V
+  - gen.V -> l2.V
+inputs:
+  - {channel: p1, to: l1.P_demand}
+  - {channel: p2, to: l2.P_demand}
+"""
+
+
+def test_generator_droop_loop_matches_closed_form(tmp_path) -> None:
+    # V = V0 - R*I and I = (P1 + P2)/V  =>  V^2 - V0*V + R*P = 0, the stable root
+    # V = (V0 + sqrt(V0^2 - 4 R P)) / 2  with P = P1 + P2.
+    prof = FakeProfile({"p1": (lambda t: 50e3 + 10e3 * t, None, None), "p2": (lambda t: 20e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    res, _f, wired = run(tmp_path, LOOP, {"gen": GEN, "l1": LOAD, "l2": LOAD}, prof)
+    assert len(wired.loops) == 1
+    loop = wired.loops[0]
+    assert isinstance(loop, Loop)
+    # one tear variable suffices: the bus current into the generator
+    assert [wired.slot_names[t] for t in loop.tear] == ["gen.I"]
+    P = 70e3 + 10e3 * res.time
+    V = (270.0 + np.sqrt(270.0**2 - 4 * 0.1 * P)) / 2
+    np.testing.assert_allclose(res.signal("gen.V"), V, rtol=1e-12)
+    # power balance: generator output = sum of the loads' powers V*I (to the loop tolerance)
+    np.testing.assert_allclose(res.signal("gen.P"), res.signal("gen.V") * (res.signal("l1.I") + res.signal("l2.I")), rtol=1e-11)
+    assert res.loop_iterations.max() <= 6
+    assert res.loop_residuals.max() <= 1e-12 * 300
+    assert res.node_residuals.max() <= 1e-12 * 300
+
+
+def test_loop_solved_by_scipy_methods(tmp_path) -> None:
+    prof = FakeProfile({"p1": (lambda t: 50e3 + 0 * t, None, None), "p2": (lambda t: 20e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    text = LOOP.replace("abs_tolerance: 0}", "abs_tolerance: 0, method: hybr}")
+    res, _f, _w = run(tmp_path, text, {"gen": GEN, "l1": LOAD, "l2": LOAD}, prof)
+    V = (270.0 + math.sqrt(270.0**2 - 4 * 0.1 * 70e3)) / 2
+    np.testing.assert_allclose(res.signal("gen.V"), V, rtol=1e-12)
+
+
+def test_non_converging_loop_names_loop_time_and_residual(tmp_path) -> None:
+    # x = x^2 + 1 has no real solution: the loop must fail loudly, never be skipped
+    sq = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"y": ("", ["u"])}, fn=lambda i, p, s, t: {"y": i["u"] ** 2 + 1.0})
+    text = """\
+name: bad
+grid: {start: 0, stop: 1, step: 0.5}
+solver: {max_iterations: 20}
+components:
+  a: {fmu: s}
+  b: {fmu: x}
+connections:
+  - a.y -> b.u
+  - b.y -> a.u
+"""
+    with pytest.raises(AlgebraicLoopError, match=r"algebraic loop \[loop1: a <-> b\] at t=0.000000 s did not converge: residual .* after \d+ iterations") as info:
+        run(tmp_path, text, {"a": sq, "b": GAIN})
+    assert info.value.residual > 0.1
+
+
+def test_unit_conversion_on_connections(tmp_path) -> None:
+    src = FakeSpec(outputs={"P": ("kW", []), "n": ("rpm", [])}, fn=lambda i, p, s, t: {"P": 2.5, "n": 6000.0})
+    dst = FakeSpec(inputs={"P": ("W", 0.0), "w": ("rad/s", 0.0)}, outputs={"y": ("", None)},
+                   fn=lambda i, p, s, t: {"y": 0.0})
+    text = """\
+name: units
+grid: {start: 0, stop: 1, step: 1}
+components:
+  s: {fmu: s}
+  d: {fmu: d}
+connections:
+  - s.P -> d.P
+  - {from: s.n, to: d.w, gain: 2.0, offset: 1.0}
+"""
+    res, _f, _w = run(tmp_path, text, {"s": src, "d": dst})
+    assert res.signal("d.P")[0] == pytest.approx(2500.0, rel=1e-15)
+    # target = gain*convert(source) + offset: 2 * 6000 rpm * 2pi/60 + 1
+    assert res.signal("d.w")[0] == pytest.approx(2 * 6000 * 2 * math.pi / 60 + 1.0, rel=1e-15)
+
+
+def test_incompatible_units_are_an_error_unless_suppressed(tmp_path) -> None:
+    src = FakeSpec(outputs={"P": ("W", [])}, fn=lambda i, p, s, t: {"P": 3.0})
+    dst = FakeSpec(inputs={"v": ("V", 0.0)}, outputs={"y": ("", None)}, fn=lambda i, p, s, t: {"y": i["v"]})
+    text = "name: u\ngrid: {start: 0, stop: 1, step: 1}\ncomponents:\n  s: {fmu: s}\n  d: {fmu: d}\nconnections:\n  - s.P -> d.v\n"
+    with pytest.raises(WiringError, match=r"arch.yaml:7: connections\[0\]: cannot connect s.P -> d.v: incompatible units: source 'W' \[kg.m2.s-3\], target 'V' \[kg.m2.s-3.A-1\]; set 'suppress_unit_conversion: true'"):
+        run(tmp_path, text, {"s": src, "d": dst})
+    text2 = text.replace("  - s.P -> d.v\n", "  - {from: s.P, to: d.v, suppress_unit_conversion: true}\n")
+    res, _f, _w = run(tmp_path, text2, {"s": src, "d": dst})
+    assert res.signal("d.y")[0] == 3.0
+
+
+def test_profile_derivatives_feed_derivative_inputs(tmp_path) -> None:
+    act = FakeSpec(inputs={"phi": ("rad", 0.0), "w": ("rad/s", 0.0), "a": ("rad/s2", 0.0)},
+                   outputs={"y": ("", None)}, fn=lambda i, p, s, t: {"y": i["phi"] + 10 * i["w"] + 100 * i["a"]})
+    text = """\
+name: d
+grid: {start: 0, stop: 1, step: 0.25}
+components:
+  act: {fmu: a}
+inputs:
+  - {channel: ang, to: act.phi, derivatives: [act.w, act.a]}
+"""
+    # the channel is in degrees in the profile's SI form (rad): phi = sin t
+    prof = FakeProfile({"ang": (np.sin, np.cos, lambda t: -np.sin(t))}, units={"ang": "rad"})
+    res, _f, _w = run(tmp_path, text, {"act": act}, prof)
+    t = res.time
+    np.testing.assert_allclose(res.signal("act.y"), np.sin(t) + 10 * np.cos(t) - 100 * np.sin(t), rtol=1e-14)
+
+
+def test_derivative_of_a_held_channel_is_refused(tmp_path) -> None:
+    act = FakeSpec(inputs={"phi": ("rad", 0.0), "w": ("rad/s", 0.0)}, outputs={"y": ("", None)}, fn=lambda i, p, s, t: {"y": 0})
+    text = "name: d\ngrid: {start: 0, stop: 1, step: 0.5}\ncomponents:\n  act: {fmu: a}\ninputs:\n  - {channel: ang, to: act.phi, derivatives: [act.w]}\n"
+
+    class Held(FakeProfile):
+        @property
+        def channels(self):
+            return {"ang": Channel("ang", parse_unit("rad"), continuity=-1, treatment="hold")}
+
+    with pytest.raises(WiringError, match=r"arch.yaml:6: inputs\[0\]: act.w needs derivative 1 of channel 'ang', but its treatment 'hold' is only C0 \(discontinuous\)"):
+        run(tmp_path, text, {"act": act}, Held({"ang": (np.sin, np.cos, np.sin)}))
+
+
+def test_non_feedthrough_input_is_set_before_do_step(tmp_path) -> None:
+    # integrator: x' = u, output x has no direct feedthrough (dependencies = []); its input
+    # comes from a downstream component, so it is set after the integrator's outputs were
+    # read ('late' set) but before doStep: x(t_k) = sum_{j<k} u(t_j)*h with u = b.y = 2*x + 1
+    integ = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"x": ("", [])},
+                     fn=lambda i, p, s, t: {"x": s.get("x", 0.0)},
+                     step=lambda s, i, p, t, h: s.__setitem__("x", s.get("x", 0.0) + i["u"] * h))
+    lin = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"y": ("", ["u"])}, fn=lambda i, p, s, t: {"y": 2 * i["u"] + 1})
+    text = "name: i\ngrid: {start: 0, stop: 1, step: 0.1}\ncomponents:\n  i: {fmu: i}\n  b: {fmu: b}\nconnections:\n  - i.x -> b.u\n  - b.y -> i.u\n"
+    res, _f, wired = run(tmp_path, text, {"i": integ, "b": lin})
+    assert wired.loops == ()  # no algebraic loop: the integrator breaks it
+    x = [0.0]
+    for _ in range(10):
+        x.append(x[-1] + (2 * x[-1] + 1) * 0.1)
+    np.testing.assert_allclose(res.signal("i.x"), x, rtol=1e-14)
+
+
+def test_fmu_failure_mid_run_names_instance_and_time(tmp_path) -> None:
+    bad = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"y": ("", ["u"])}, fn=lambda i, p, s, t: {"y": i["u"]}, fail_at=0.3)
+    text = "name: f\ngrid: {start: 0, stop: 1, step: 0.1}\ncomponents:\n  a: {fmu: x, unconnected: allow}\n"
+    with pytest.raises(FMUCallError, match=r'a \(a.fake\) at t=0.300000 s: fmi2GetReal returned Error; FMU log: "fake failure"'):
+        run(tmp_path, text, {"a": bad})
+
+
+def test_nan_output_is_reported_with_instance_variable_and_time(tmp_path) -> None:
+    nan = FakeSpec(outputs={"y": ("", [])}, fn=lambda i, p, s, t: {"y": math.nan if t >= 0.5 else 1.0})
+    text = "name: n\ngrid: {start: 0, stop: 1, step: 0.25}\ncomponents:\n  a: {fmu: x}\n"
+    with pytest.raises(NonFiniteValueError, match=r"a at t=0.500000 s: non-finite value\(s\): a.y = nan"):
+        run(tmp_path, text, {"a": nan})
+
+
+def test_components_are_closed_after_an_error(tmp_path) -> None:
+    nan = FakeSpec(outputs={"y": ("", [])}, fn=lambda i, p, s, t: {"y": math.nan})
+    text = "name: n\ngrid: {start: 0, stop: 1, step: 0.25}\ncomponents:\n  a: {fmu: x}\n  b: {fmu: x, unconnected: allow}\n"
+    arch = load_architecture(arch_file(tmp_path, text))
+    factory = FakeFactory({"a": nan, "b": GAIN})
+    wired = wire(arch, factory.infos(), None)
+    with pytest.raises(NonFiniteValueError):
+        simulate_wired(wired, None, make_grid(wired, None), factory=factory)
+    assert all(c.closed for c in factory.instances.values())
+
+
+def test_failing_step_is_a_vib_error(tmp_path) -> None:
+    def boom(s, i, p, t, h):
+        if t >= 0.2:
+            msg = "diverged"
+            raise RuntimeError(msg)
+
+    spec = FakeSpec(outputs={"y": ("", [])}, fn=lambda i, p, s, t: {"y": 0.0}, step=boom)
+    text = "name: n\ngrid: {start: 0, stop: 1, step: 0.1}\ncomponents:\n  a: {fmu: x}\n"
+    with pytest.raises(FMUCallError, match=r"a at t=0.200000 s: doStep returned Error; diverged"):
+        run(tmp_path, text, {"a": spec})

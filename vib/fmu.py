@@ -1,0 +1,660 @@
+"""Stage 2: FMU files -> model information and running component instances.
+
+The only module (besides :mod:`vib.fmu_build`) that imports fmpy. It offers
+
+* :func:`read_model_info`: an FMU's model description as plain frozen data
+  (:class:`ModelInfo`, :class:`VariableInfo`), with units as :class:`vib.units.Unit` and the
+  output dependencies of ``ModelStructure`` (``None`` = depends on every input);
+* :func:`resolve_fmu`: a manifest's ``fmu:`` entry -> an FMU file (building a reference FMU
+  when needed);
+* :class:`FMUComponent`: one co-simulation instance (FMI 2.0 or 3.0) behind the
+  :class:`Component` protocol that the master drives, with preallocated ctypes buffers and
+  the raw FMI functions on the hot path, and the FMU's log kept for error messages.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import math
+import shutil
+import tempfile
+import zipfile
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Literal, Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from vib.errors import FMUCallError, FMULoadError, StepDiscardedError, UnitError
+from vib.units import BASE_UNITS, Unit, parse_unit
+
+__all__ = [
+    "Component",
+    "FMUComponent",
+    "ModelInfo",
+    "VariableInfo",
+    "describe_fmu",
+    "read_model_info",
+    "resolve_fmu",
+]
+
+_log = logging.getLogger(__name__)
+
+Causality = Literal[
+    "parameter", "calculatedParameter", "input", "output", "local", "independent",
+    "structuralParameter",
+]
+ValueType = Literal["real", "integer", "boolean", "string", "other"]
+
+_REAL_TYPES = {"Real", "Float64", "Float32"}
+_INT_TYPES = {"Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64",
+              "Enumeration"}
+
+
+@dataclass(frozen=True, slots=True)
+class VariableInfo:
+    """One model variable as vib needs it.
+
+    Attributes
+    ----------
+    unit
+        The declared unit resolved to SI exponents/factor/offset, or ``None`` when the
+        variable declares no unit (dimensionless is then assumed by the unit checks only
+        if the other side is dimensionless too).
+    dependencies
+        For outputs: names of the inputs it depends on directly at the same instant;
+        ``None`` when ModelStructure gives no list (= depends on everything).
+    """
+
+    name: str
+    value_reference: int
+    causality: str
+    variability: str
+    type: ValueType
+    fmi_type: str
+    unit_name: str
+    unit: Unit | None
+    start: float | int | bool | str | None
+    min: float | None
+    max: float | None
+    description: str
+    line: int | None
+    dependencies: tuple[str, ...] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ModelInfo:
+    """What vib knows about an FMU without instantiating it."""
+
+    path: Path
+    sha256: str
+    fmi_version: str
+    model_name: str
+    model_identifier: str
+    token: str
+    generation_tool: str
+    variables: Mapping[str, VariableInfo]
+    can_get_set_state: bool
+    can_handle_variable_step: bool
+    default_step: float | None
+    platforms: tuple[str, ...]
+    description: str = ""
+
+    @property
+    def major(self) -> int:
+        """FMI major version (2 or 3)."""
+        return int(self.fmi_version.split(".")[0])
+
+    def by_causality(self, causality: str) -> list[VariableInfo]:
+        """Variables with the given causality, in model-description order."""
+        return [v for v in self.variables.values() if v.causality == causality]
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with path.open("rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _float_or_none(text: Any) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def _start_value(var: Any, vtype: ValueType) -> float | int | bool | str | None:
+    start = var.start
+    if start is None:
+        return None
+    try:
+        if vtype == "real":
+            return float(start)
+        if vtype == "integer":
+            return int(start)
+        if vtype == "boolean":
+            return str(start).lower() in ("true", "1")
+    except (TypeError, ValueError):
+        return None
+    return str(start)
+
+
+def _unit_of(var: Any, units: Mapping[str, Any], path: Path) -> tuple[str, Unit | None]:
+    name = var.unit
+    if name is None and var.declaredType is not None:
+        name = getattr(var.declaredType, "unit", None)
+    if not name:
+        return "", None
+    definition = units.get(name)
+    if definition is not None and definition.baseUnit is not None:
+        bu = definition.baseUnit
+        exps = tuple(int(getattr(bu, b)) for b in BASE_UNITS)
+        return name, Unit(exps, float(bu.factor), float(bu.offset), name)
+    try:
+        return name, parse_unit(name)
+    except UnitError:
+        _log.debug("%s: unit %r has no BaseUnit definition and is not understood", path, name)
+        return name, None
+
+
+@lru_cache(maxsize=256)
+def _read_cached(path: Path, mtime_ns: int, size: int) -> ModelInfo:
+    del mtime_ns, size  # part of the cache key only
+    from fmpy.model_description import read_model_description
+
+    if not zipfile.is_zipfile(path):
+        raise FMULoadError(path, "not an FMU: the file is not a zip archive")
+    try:
+        with zipfile.ZipFile(path) as z:
+            names = z.namelist()
+    except (zipfile.BadZipFile, OSError) as e:
+        raise FMULoadError(path, f"not an FMU: cannot read the zip archive ({e})") from e
+    if "modelDescription.xml" not in names:
+        raise FMULoadError(path, "not an FMU: the archive has no modelDescription.xml")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as e:  # fmpy raises bare Exception and lxml errors
+        raise FMULoadError(path, f"invalid modelDescription.xml: {e}") from e
+    if md.fmiVersion not in ("2.0", "3.0") and not str(md.fmiVersion).startswith("3."):
+        raise FMULoadError(
+            path, f"FMI version {md.fmiVersion} is not supported (expected 2.0 or 3.0)"
+        )
+    if md.coSimulation is None:
+        raise FMULoadError(
+            path,
+            "the FMU does not support co-simulation (no <CoSimulation> element); "
+            "model-exchange-only FMUs are not supported yet",
+        )
+    units = {u.name: u for u in md.unitDefinitions}
+    deps: dict[str, tuple[str, ...] | None] = {}
+    for unknown in md.outputs:
+        if unknown.dependencies is None:
+            deps[unknown.variable.name] = None
+        else:
+            deps[unknown.variable.name] = tuple(v.name for v in unknown.dependencies)
+    variables: dict[str, VariableInfo] = {}
+    for var in md.modelVariables:
+        if var.type in _REAL_TYPES:
+            vtype: ValueType = "real"
+        elif var.type in _INT_TYPES:
+            vtype = "integer"
+        elif var.type == "Boolean":
+            vtype = "boolean"
+        elif var.type == "String":
+            vtype = "string"
+        else:
+            vtype = "other"
+        unit_name, unit = _unit_of(var, units, path)
+        variables[var.name] = VariableInfo(
+            name=var.name,
+            value_reference=int(var.valueReference),
+            causality=var.causality or "local",
+            variability=var.variability or "continuous",
+            type=vtype,
+            fmi_type=var.type,
+            unit_name=unit_name,
+            unit=unit,
+            start=_start_value(var, vtype),
+            min=_float_or_none(var.min),
+            max=_float_or_none(var.max),
+            description=var.description or "",
+            line=var.sourceline,
+            dependencies=deps.get(var.name) if var.causality == "output" else None,
+        )
+    cs = md.coSimulation
+    plats = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
+    de = md.defaultExperiment
+    return ModelInfo(
+        path=path,
+        sha256=_sha256(path),
+        fmi_version=str(md.fmiVersion),
+        model_name=md.modelName or "",
+        model_identifier=cs.modelIdentifier,
+        token=md.guid or md.instantiationToken or "",
+        generation_tool=md.generationTool or "",
+        variables=variables,
+        can_get_set_state=bool(cs.canGetAndSetFMUstate),
+        can_handle_variable_step=bool(getattr(cs, "canHandleVariableCommunicationStepSize", True)),
+        default_step=_float_or_none(de.stepSize) if de is not None else None,
+        platforms=tuple(plats),
+        description=md.description or "",
+    )
+
+
+def read_model_info(path: str | Path) -> ModelInfo:
+    """Read an FMU's model description (cached by path, size and modification time).
+
+    Raises
+    ------
+    FMULoadError
+        File missing, not a zip, no or invalid modelDescription.xml, unsupported FMI version,
+        no co-simulation.
+    """
+    p = Path(path).resolve()
+    try:
+        st = p.stat()
+    except FileNotFoundError:
+        raise FMULoadError(path, "file not found") from None
+    if p.is_dir():
+        raise FMULoadError(path, "is a folder, expected an .fmu file")
+    return _read_cached(p, st.st_mtime_ns, st.st_size)
+
+
+def resolve_fmu(fmu: str, path: Path | None, fmi_version: int | None) -> Path:
+    """Return the FMU file for a manifest ``fmu:`` entry.
+
+    A path (``path`` already resolved by the manifest) must exist; a bare name is a
+    reference FMU, built on first use by :func:`vib.fmu_build.reference_fmu`.
+    """
+    if path is not None:
+        if not path.is_file():
+            raise FMULoadError(path, "FMU file not found")
+        return path
+    from vib import fmu_build
+
+    return fmu_build.reference_fmu(fmu, fmi_version or 2)
+
+
+def describe_fmu(path: str | Path) -> str:
+    """Text for ``vib inspect``: capabilities and the variables table."""
+    info = read_model_info(path)
+    lines = [
+        f"FMU:               {info.path}",
+        f"model:             {info.model_name} ({info.model_identifier})",
+        f"FMI version:       {info.fmi_version}, co-simulation",
+        f"generated by:      {info.generation_tool or '-'}",
+        f"platforms:         {', '.join(info.platforms) or 'none (source-only?)'}",
+        f"get/set FMU state: {'yes' if info.can_get_set_state else 'no'}",
+        f"variable step:     {'yes' if info.can_handle_variable_step else 'no'}",
+        f"sha256:            {info.sha256}",
+    ]
+    if info.description:
+        lines.insert(2, f"description:       {info.description}")
+    order = {"parameter": 0, "calculatedParameter": 1, "input": 2, "output": 3}
+    rows = sorted(
+        info.variables.values(), key=lambda v: (order.get(v.causality, 4), v.value_reference)
+    )
+    table = [("name", "causality", "type", "unit", "start", "depends on")]
+    for v in rows:
+        if v.causality == "local":
+            continue
+        if v.causality == "output":
+            dep = "all inputs" if v.dependencies is None else (", ".join(v.dependencies) or "-")
+        else:
+            dep = ""
+        start = "" if v.start is None else f"{v.start}"
+        table.append((v.name, v.causality, v.fmi_type, v.unit_name or "-", start, dep))
+    widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
+    lines.append("")
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in table]
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------------------
+# Running instances
+
+
+class Port(Protocol):
+    """A prepared exchange with one component: fixed input and output lists."""
+
+    def set(self, values: npt.NDArray[np.float64]) -> None: ...
+    def get(self, out: npt.NDArray[np.float64]) -> None: ...
+
+
+class Component(Protocol):
+    """What the master needs of one instance (met by FMUComponent and the tests' fake).
+
+    ``port(inputs, outputs)`` prepares one exchange (buffers allocated once); the master
+    then calls ``port.set(values)`` / ``port.get(out)`` every communication point.
+    """
+
+    name: str
+
+    def port(self, inputs: Sequence[str], outputs: Sequence[str]) -> Port: ...
+    def enter_initialization(self, start: float, stop: float) -> None: ...
+    def exit_initialization(self) -> None: ...
+    def do_step(self, time: float, step: float) -> None: ...
+    def close(self) -> None: ...
+
+
+@dataclass
+class _LogBook:
+    last: deque[str] = field(default_factory=lambda: deque(maxlen=20))
+
+
+_FMI2_LOGS: dict[str, _LogBook] = {}
+
+
+def _log_fmu_message(instance: str, status: int, category: str, message: str) -> None:
+    book = _FMI2_LOGS.get(instance)
+    if book is not None:
+        book.last.append(message)
+    level = logging.WARNING if status >= 1 else logging.DEBUG
+    logging.getLogger(f"vib.fmu.{instance}").log(level, "[%s] %s", category, message)
+
+
+def _fmi2_logger(env: Any, instance_name: bytes, status: int, category: bytes, message: bytes) -> None:
+    # fmpy's native proxy keeps one static logger per process: dispatch on the instance name
+    _log_fmu_message(
+        (instance_name or b"?").decode("utf-8", "replace"),
+        int(status),
+        (category or b"").decode("utf-8", "replace"),
+        (message or b"").decode("utf-8", "replace"),
+    )
+
+
+class FMUComponent:
+    """One FMI 2.0 / 3.0 co-simulation instance.
+
+    Parameters
+    ----------
+    name
+        Instance name (also the FMU's ``instanceName``).
+    info
+        The FMU's model information.
+    parameters
+        Start values by variable name, set before initialization.
+    """
+
+    def __init__(
+        self,
+        name: str,
+        info: ModelInfo,
+        parameters: Mapping[str, float | int | bool | str],
+    ) -> None:
+        self.name = name
+        self.info = info
+        self._parameters = dict(parameters)
+        self._time = math.nan
+        self._book = _LogBook()
+        self._tmp = Path(tempfile.mkdtemp(prefix=f"vib-{info.model_identifier}-"))
+        self._fmu: Any = None
+        self._instantiated = False
+        self._initialized = False
+        try:
+            self._open()
+        except BaseException:
+            self.close()
+            raise
+
+    # -- set-up ---------------------------------------------------------------------
+
+    def _open(self) -> None:
+        from fmpy import extract
+        from fmpy.model_description import read_model_description
+
+        info = self.info
+        try:
+            extract(str(info.path), unzipdir=str(self._tmp))
+        except Exception as e:
+            raise FMULoadError(info.path, f"cannot extract: {e}") from e
+        md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
+        self._md = md
+        try:
+            if info.major == 2:
+                self._open_fmi2(md)
+            else:
+                self._open_fmi3(md)
+        except FMUCallError:
+            raise
+        except Exception as e:
+            raise FMULoadError(
+                info.path, f"cannot load or instantiate the FMU as '{self.name}': {e}"
+            ) from e
+        self._set_parameters()
+
+    def _open_fmi2(self, md: Any) -> None:
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+        from fmpy import calloc, free
+
+        fmu = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=str(self._tmp),
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(_fmi2_logger)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(callbacks))
+        except Exception as e:  # the proxy formats variadic messages; without it they are raw
+            _log.debug("fmpy logger proxy unavailable: %s", e)
+        self._callbacks = callbacks
+        _FMI2_LOGS[self.name] = self._book
+        self._fmu = fmu
+        self._call(lambda: fmu.instantiate(callbacks=callbacks, loggingOn=True), "fmi2Instantiate")
+        self._instantiated = True
+        dll = fmu.dll
+        self._set_real = dll.fmi2SetReal
+        self._get_real = dll.fmi2GetReal
+        self._do_step_fn = dll.fmi2DoStep
+        self._component = fmu.component
+
+    def _open_fmi3(self, md: Any) -> None:
+        from fmpy.fmi3 import FMU3Slave
+
+        fmu = FMU3Slave(
+            guid=md.instantiationToken,
+            unzipDirectory=str(self._tmp),
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        name = self.name
+        book = self._book
+
+        def log_message(env: Any, status: int, category: bytes, message: bytes) -> None:
+            book.last.append((message or b"").decode("utf-8", "replace"))
+            level = logging.WARNING if status >= 1 else logging.DEBUG
+            logging.getLogger(f"vib.fmu.{name}").log(
+                level, "[%s] %s", (category or b"").decode(), book.last[-1]
+            )
+
+        self._fmu = fmu
+        self._call(lambda: fmu.instantiate(loggingOn=True, logMessage=log_message), "fmi3InstantiateCoSimulation")
+        self._instantiated = True
+        dll = fmu.dll
+        self._set_real = dll.fmi3SetFloat64
+        self._get_real = dll.fmi3GetFloat64
+        self._do_step_fn = dll.fmi3DoStep
+        self._component = fmu.component
+        self._ev = ctypes.c_bool()
+        self._term = ctypes.c_bool()
+        self._early = ctypes.c_bool()
+        self._last_t = ctypes.c_double()
+
+    def _set_parameters(self) -> None:
+        info = self.info
+        fmu = self._fmu
+        for pname, value in self._parameters.items():
+            var = info.variables[pname]
+            vr = [var.value_reference]
+            fname = {"real": "Real", "integer": "Integer", "boolean": "Boolean", "string": "String"}[
+                var.type
+            ]
+            if info.major == 3:
+                fname = {"Real": "Float64", "Integer": _fmi3_int_name(var.fmi_type)}.get(fname, fname)
+            setter = getattr(fmu, f"set{fname}")
+            self._call(lambda s=setter, v=value: s(vr, [v]), f"fmi{info.major}Set{fname}", detail=f"setting parameter {pname} = {value!r}")
+
+    # -- error handling -------------------------------------------------------------
+
+    def last_log(self) -> str | None:
+        """The FMU's last log message, if any."""
+        return self._book.last[-1] if self._book.last else None
+
+    def _fail(self, function: str, status: int, detail: str | None = None) -> FMUCallError:
+        cls = StepDiscardedError if status == 2 else FMUCallError
+        return cls(
+            self.name,
+            function,
+            status,
+            time=None if math.isnan(self._time) else self._time,
+            fmu=self.info.path.name,
+            log=self.last_log(),
+            detail=detail,
+        )
+
+    def _call(self, fn: Any, function: str, detail: str | None = None) -> Any:
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            return fn()
+        except FMICallException as e:
+            raise self._fail(e.function or function, int(e.status), detail) from None
+
+    # -- the Component protocol -----------------------------------------------------
+
+    def enter_initialization(self, start: float, stop: float) -> None:
+        """Set up the experiment on [start, stop] and enter initialization mode."""
+        self._time = start
+        fmu = self._fmu
+        if self.info.major == 2:
+            self._call(lambda: fmu.setupExperiment(startTime=start, stopTime=stop), "fmi2SetupExperiment")
+            self._call(fmu.enterInitializationMode, "fmi2EnterInitializationMode")
+        else:
+            self._call(
+                lambda: fmu.enterInitializationMode(startTime=start, stopTime=stop),
+                "fmi3EnterInitializationMode",
+            )
+
+    def exit_initialization(self) -> None:
+        """Leave initialization mode (FMI 3: into step mode)."""
+        self._call(self._fmu.exitInitializationMode, f"fmi{self.info.major}ExitInitializationMode")
+        self._initialized = True
+
+    def port(self, inputs: Sequence[str], outputs: Sequence[str]) -> _FMUPort:
+        """Prepare an exchange of real inputs and outputs (ctypes buffers made once)."""
+        return _FMUPort(self, inputs, outputs)
+
+    def do_step(self, time: float, step: float) -> None:
+        """Advance from ``time`` by ``step``."""
+        self._time = time
+        if self.info.major == 2:
+            status = self._do_step_fn(self._component, time, step, 1)
+            if status > 1:
+                raise self._fail("fmi2DoStep", status)
+        else:
+            status = self._do_step_fn(
+                self._component, time, step, True,
+                ctypes.byref(self._ev), ctypes.byref(self._term),
+                ctypes.byref(self._early), ctypes.byref(self._last_t),
+            )
+            if status > 1:
+                raise self._fail("fmi3DoStep", status)
+            if self._term.value:
+                raise self._fail("fmi3DoStep", 3, "the FMU requested to terminate the simulation")
+
+    def close(self) -> None:
+        """Terminate (if initialized) and free the instance, remove the extracted files."""
+        fmu = self._fmu
+        try:
+            if fmu is not None and self._instantiated:
+                try:
+                    if self._initialized:
+                        fmu.terminate()
+                except Exception as e:  # an FMU in Error state may refuse terminate
+                    _log.debug("%s: terminate failed: %s", self.name, e)
+                try:
+                    fmu.freeInstance()
+                except Exception as e:
+                    _log.debug("%s: freeInstance failed: %s", self.name, e)
+            elif fmu is not None:
+                try:
+                    fmu.freeLibrary()
+                except Exception as e:
+                    _log.debug("%s: freeLibrary failed: %s", self.name, e)
+        finally:
+            self._fmu = None
+            self._instantiated = False
+            _FMI2_LOGS.pop(self.name, None)
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+
+class _FMUPort:
+    """One prepared set/get pair on an FMU: one raw FMI call each way."""
+
+    __slots__ = ("_comp", "_in_buf", "_in_view", "_in_vrs", "_n_in", "_n_out", "_out_buf",
+                 "_out_view", "_out_vrs")
+
+    def __init__(self, comp: FMUComponent, inputs: Sequence[str], outputs: Sequence[str]) -> None:
+        info = comp.info
+        vr = ctypes.c_uint32 if info.major == 3 else ctypes.c_uint
+        self._comp = comp
+        self._n_in = len(inputs)
+        self._n_out = len(outputs)
+        self._in_vrs = (vr * max(self._n_in, 1))(*[info.variables[n].value_reference for n in inputs])
+        self._out_vrs = (vr * max(self._n_out, 1))(*[info.variables[n].value_reference for n in outputs])
+        self._in_buf = (ctypes.c_double * max(self._n_in, 1))()
+        self._out_buf = (ctypes.c_double * max(self._n_out, 1))()
+        self._in_view = np.frombuffer(self._in_buf, dtype=np.float64)
+        self._out_view = np.frombuffer(self._out_buf, dtype=np.float64)
+
+    def set(self, values: npt.NDArray[np.float64]) -> None:
+        """Set the inputs (FMI 2 fmi2SetReal / FMI 3 fmi3SetFloat64)."""
+        if self._n_in == 0:
+            return
+        comp = self._comp
+        self._in_view[: self._n_in] = values
+        if comp.info.major == 2:
+            status = comp._set_real(comp._component, self._in_vrs, self._n_in, self._in_buf)
+        else:
+            status = comp._set_real(comp._component, self._in_vrs, self._n_in, self._in_buf, self._n_in)
+        if status > 1:
+            raise comp._fail("fmi2SetReal" if comp.info.major == 2 else "fmi3SetFloat64", status)
+
+    def get(self, out: npt.NDArray[np.float64]) -> None:
+        """Read the outputs into ``out``."""
+        if self._n_out == 0:
+            return
+        comp = self._comp
+        if comp.info.major == 2:
+            status = comp._get_real(comp._component, self._out_vrs, self._n_out, self._out_buf)
+        else:
+            status = comp._get_real(comp._component, self._out_vrs, self._n_out, self._out_buf, self._n_out)
+        if status > 1:
+            raise comp._fail("fmi2GetReal" if comp.info.major == 2 else "fmi3GetFloat64", status)
+        out[:] = self._out_view[: self._n_out]
+
+
+def _fmi3_int_name(fmi_type: str) -> str:
+    return "Int32" if fmi_type in ("Integer", "Enumeration") else fmi_type

@@ -1,0 +1,800 @@
+"""Stage 3: Architecture + model information -> :class:`WiredSystem` (checked, scheduled).
+
+Checks causality, one driver per input, value types, units (converting convertible units),
+parameters, and that every input is driven, bound to the profile or allowed to stay at its
+start value. Then it builds the feedthrough graph at variable level (an FMU output depends
+on the inputs its ``ModelStructure`` lists; no list = every input), finds its strongly
+connected components (Tarjan) and turns them, in topological order, into a **schedule held
+as plain data**: arrays of slot indices, gains and offsets, so that the Python master and a
+native kernel can execute exactly the same plan.
+
+Every value exchanged lives in one float64 vector of *slots*: one per FMU output read, per
+FMU input driven, and per node. Operations:
+
+* :class:`Transfer` ``values[dst] = a * values[src] + b`` (connections, unit conversion);
+* :class:`NodeSum` ``values[dst] = sum(coef * values[src])`` (bus, shaft, manifold);
+* :class:`Exchange` set an FMU's inputs from slots, read its outputs into slots;
+* :class:`Loop` an algebraic loop: a body of the ops above and the *tear* input slots whose
+  values the loop solver iterates on (residual = recomputed tear values - guess).
+"""
+
+from __future__ import annotations
+
+import difflib
+import logging
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+from vib.errors import Problem, UnitError, WiringError
+from vib.fmu import ModelInfo, VariableInfo
+from vib.manifest import Architecture, split_ref
+from vib.units import Unit, conversion, describe_dimensions
+
+__all__ = [
+    "Exchange",
+    "Loop",
+    "NodeSum",
+    "Op",
+    "ProfileBinding",
+    "Transfer",
+    "WiredSystem",
+    "wire",
+]
+
+_log = logging.getLogger(__name__)
+
+IntArray = npt.NDArray[np.intp]
+FloatArray = npt.NDArray[np.float64]
+
+
+class ProfileLike(Protocol):
+    """What wiring needs of a profile: channel names and SI units."""
+
+    @property
+    def channels(self) -> Mapping[str, object]: ...
+
+
+@dataclass(frozen=True, slots=True)
+class Transfer:
+    """``values[dst] = a * values[src] + b``, element-wise."""
+
+    dst: IntArray
+    src: IntArray
+    a: FloatArray
+    b: FloatArray
+
+
+@dataclass(frozen=True, slots=True)
+class NodeSum:
+    """``values[dst] = coef @ values[src]``."""
+
+    dst: int
+    src: IntArray
+    coef: FloatArray
+
+
+@dataclass(frozen=True, slots=True)
+class Exchange:
+    """Set inputs of one component from slots, then read outputs into slots."""
+
+    component: int
+    set_slots: IntArray
+    set_vars: tuple[str, ...]
+    get_slots: IntArray
+    get_vars: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Loop:
+    """An algebraic loop (strongly connected component with more than one variable)."""
+
+    name: str
+    variables: tuple[str, ...]
+    tear: IntArray
+    body: tuple[Exchange | Transfer | NodeSum, ...]
+    update: Transfer
+
+
+Op = Exchange | Transfer | NodeSum | Loop
+
+
+@dataclass(frozen=True, slots=True)
+class ProfileBinding:
+    """A profile channel (or its derivative) feeding an input slot: a * value_SI + b."""
+
+    slot: int
+    channel: str
+    derivative: int
+    a: float
+    b: float
+
+
+@dataclass(frozen=True, slots=True)
+class ComponentPlan:
+    """One instance to create: which FMU, which start values."""
+
+    name: str
+    info: ModelInfo
+    parameters: Mapping[str, float | int | bool | str]
+
+
+@dataclass(frozen=True, slots=True)
+class WiredSystem:
+    """A checked system and its schedule (plain data)."""
+
+    architecture: Architecture
+    components: tuple[ComponentPlan, ...]
+    slot_names: tuple[str, ...]
+    slot_units: tuple[str, ...]
+    profile_bindings: tuple[ProfileBinding, ...]
+    schedule: tuple[Op, ...]
+    late: tuple[Exchange, ...]
+    loops: tuple[Loop, ...]
+    node_slots: Mapping[str, int]
+    node_targets: Mapping[str, tuple[tuple[int, float, float], ...]]
+    record_slots: IntArray
+    notes: tuple[str, ...] = field(default=())
+
+    def slot(self, name: str) -> int:
+        """Index of a slot by its name (``instance.variable`` or node name)."""
+        try:
+            return self.slot_names.index(name)
+        except ValueError:
+            close = difflib.get_close_matches(name, self.slot_names, n=3)
+            hint = f" (did you mean {', '.join(close)}?)" if close else ""
+            msg = f"no signal {name!r} in the wired system{hint}"
+            raise WiringError([msg]) from None
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def _suggest(name: str, choices: Sequence[str]) -> str:
+    close = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.6)
+    return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
+
+
+def _unit_str(unit: Unit | None, name: str) -> str:
+    if unit is None:
+        return f"'{name}'" if name else "no unit"
+    return f"'{name or unit.name}' [{describe_dimensions(unit)}]"
+
+
+def _convert(
+    src_unit: Unit | None, src_name: str, dst_unit: Unit | None, dst_name: str
+) -> tuple[float, float] | str:
+    """(a, b) with dst = a*src + b, or a message when incompatible."""
+    if src_unit is None or dst_unit is None:
+        return (1.0, 0.0)
+    try:
+        return conversion(src_unit, dst_unit)
+    except UnitError:
+        return (
+            f"incompatible units: source {_unit_str(src_unit, src_name)}, "
+            f"target {_unit_str(dst_unit, dst_name)}"
+        )
+
+
+class _Builder:
+    def __init__(self, arch: Architecture, infos: Mapping[str, ModelInfo], profile: ProfileLike | None):
+        self.arch = arch
+        self.infos = infos
+        self.profile = profile
+        self.problems: list[Problem] = []
+        self.notes: list[str] = []
+        self.slot_names: list[str] = []
+        self.slot_units: list[str] = []
+        self.slot_unit_obj: list[Unit | None] = []
+        self.index: dict[str, int] = {}
+        # per input slot: how it is computed
+        self.in_source: dict[int, tuple[int, float, float]] = {}
+        self.profile_bindings: list[ProfileBinding] = []
+        # owner of FMU slots: slot -> (component index, fmu variable name, is_input)
+        self.owner: dict[int, tuple[int, str, bool]] = {}
+        self.node_src: dict[int, tuple[list[int], list[float]]] = {}
+        self.comp_index = {name: i for i, name in enumerate(arch.components)}
+
+    # -- helpers --------------------------------------------------------------------
+
+    def err(self, loc: str, message: str) -> None:
+        self.problems.append(self.arch.problem(loc, message))
+
+    def fmu_var(self, comp: str, var: str) -> str:
+        return self.arch.components[comp].map.get(var, var)
+
+    def variable(self, ref: str, loc: str) -> VariableInfo | None:
+        comp, var = split_ref(ref)
+        info = self.infos.get(comp)
+        if info is None:
+            return None
+        fmu_name = self.fmu_var(comp, var)
+        v = info.variables.get(fmu_name)
+        if v is None:
+            names = [n for n, x in info.variables.items() if x.causality in ("input", "output")]
+            mapped = f" (mapped from '{var}')" if fmu_name != var else ""
+            self.err(
+                loc,
+                f"{comp} ({info.path.name}) has no variable '{fmu_name}'{mapped}"
+                + _suggest(fmu_name, names),
+            )
+        return v
+
+    def add_slot(self, name: str, unit_name: str, unit: Unit | None) -> int:
+        if name in self.index:
+            return self.index[name]
+        i = len(self.slot_names)
+        self.slot_names.append(name)
+        self.slot_units.append(unit_name)
+        self.slot_unit_obj.append(unit)
+        self.index[name] = i
+        return i
+
+    # -- stage 1: slots and checks ----------------------------------------------------
+
+    def build_slots(self) -> None:
+        arch = self.arch
+        for ci, (name, decl) in enumerate(arch.components.items()):
+            info = self.infos[name]
+            reverse = {v: k for k, v in decl.map.items()}
+            for k, v in decl.map.items():
+                if v not in info.variables:
+                    self.err(
+                        f"components.{name}.map.{k}",
+                        f"{name} ({info.path.name}) has no variable '{v}'"
+                        + _suggest(v, list(info.variables)),
+                    )
+            for var in info.variables.values():
+                if var.causality not in ("input", "output") or var.type != "real":
+                    continue
+                public = reverse.get(var.name, var.name)
+                slot = self.add_slot(f"{name}.{public}", var.unit_name, var.unit)
+                self.owner[slot] = (ci, var.name, var.causality == "input")
+            self.check_parameters(name, info)
+
+    def check_parameters(self, name: str, info: ModelInfo) -> None:
+        decl = self.arch.components[name]
+        for pname, value in decl.parameters.items():
+            loc = f"components.{name}.parameters.{pname}"
+            fmu_name = decl.map.get(pname, pname)
+            var = info.variables.get(fmu_name)
+            if var is None:
+                params = [n for n, v in info.variables.items() if v.causality == "parameter"]
+                self.err(loc, f"{name} ({info.path.name}) has no parameter '{fmu_name}'" + _suggest(fmu_name, params))
+                continue
+            if var.causality != "parameter":
+                self.err(
+                    loc,
+                    f"'{fmu_name}' of {name} is not a parameter (causality '{var.causality}'); "
+                    + ("drive it with a connection or a profile binding" if var.causality == "input" else "it cannot be set"),
+                )
+                continue
+            if var.variability == "constant":
+                self.err(loc, f"'{fmu_name}' of {name} is a constant and cannot be set")
+                continue
+            expected = {"real": (float, int), "integer": (int,), "boolean": (bool,), "string": (str,)}.get(var.type)
+            if expected is None or isinstance(value, bool) and var.type != "boolean" or not isinstance(value, expected):
+                self.err(loc, f"expected a {var.type} value for '{fmu_name}' ({var.fmi_type}) (got {value!r})")
+                continue
+            if var.type in ("real", "integer"):
+                v = float(value)  # type: ignore[arg-type]
+                if var.min is not None and v < var.min or var.max is not None and v > var.max:
+                    self.err(loc, f"value {value!r} is outside the range [{var.min}, {var.max}] of '{fmu_name}'")
+
+    def source_slot(self, ref: str, loc: str) -> int | None:
+        """Slot of a connection/node/probe source: an FMU output or a node."""
+        comp, var = split_ref(ref)
+        if not var:
+            return self.index.get(ref)
+        v = self.variable(ref, loc)
+        if v is None:
+            return None
+        if v.causality != "output":
+            self.err(loc, f"cannot use {ref} as a source: its causality is '{v.causality}', expected 'output'")
+            return None
+        if v.type != "real":
+            self.err(loc, f"cannot connect {ref}: type {v.fmi_type}, only Real/Float64 variables are exchanged")
+            return None
+        return self.index[ref] if ref in self.index else self.index.get(f"{comp}.{var}")
+
+    def signal_slot(self, ref: str, loc: str) -> int | None:
+        """Slot of a recorded signal (probe, fuel): any exchanged input/output or a node."""
+        if ref in self.index:
+            return self.index[ref]
+        comp, var = split_ref(ref)
+        if not var:
+            return None  # unknown nodes are reported by the manifest stage
+        v = self.variable(ref, loc)
+        if v is not None:
+            self.err(loc, f"cannot record {ref}: only Real/Float64 inputs and outputs are recorded "
+                     f"(it is a {v.fmi_type} {v.causality})")
+        return None
+
+    def target_slot(self, ref: str, loc: str, what: str) -> int | None:
+        v = self.variable(ref, loc)
+        if v is None:
+            return None
+        if v.causality != "input":
+            self.err(loc, f"cannot drive {ref} by {what}: its causality is '{v.causality}', expected 'input'")
+            return None
+        if v.type != "real":
+            self.err(loc, f"cannot drive {ref}: type {v.fmi_type}, only Real/Float64 variables are exchanged")
+            return None
+        slot = self.index[ref]
+        if slot in self.in_source or any(b.slot == slot for b in self.profile_bindings):
+            self.err(loc, f"{ref} is driven more than once (fan-in only through a node)")
+            return None
+        return slot
+
+    def build_nodes(self) -> None:
+        arch = self.arch
+        # node slots first so that nodes can feed nodes
+        for name, node in arch.nodes.items():
+            unit_obj: Unit | None = None
+            unit_name = node.unit or ""
+            if node.unit:
+                from vib.units import parse_unit
+
+                try:
+                    unit_obj = parse_unit(node.unit)
+                except UnitError as e:
+                    self.err(f"nodes.{name}.unit", str(e))
+            self.add_slot(name, unit_name, unit_obj)
+        for name, node in arch.nodes.items():
+            slot = self.index[name]
+            srcs: list[int] = []
+            coefs: list[float] = []
+            for i, ni in enumerate(node.inputs):
+                loc = f"nodes.{name}.inputs[{i}]"
+                s = self.source_slot(ni.source, loc)
+                if s is None:
+                    continue
+                if s == slot:
+                    self.err(loc, f"node {name} cannot sum itself")
+                    continue
+                if self.slot_unit_obj[slot] is None and not self.slot_units[slot]:
+                    # the node takes the unit of its first input
+                    self.slot_unit_obj[slot] = self.slot_unit_obj[s]
+                    self.slot_units[slot] = self.slot_units[s]
+                conv = _convert(self.slot_unit_obj[s], self.slot_units[s], self.slot_unit_obj[slot], self.slot_units[slot])
+                if isinstance(conv, str):
+                    self.err(loc, f"cannot sum {ni.source} into node {name}: {conv}")
+                    continue
+                a, b = conv
+                if b != 0.0:
+                    self.err(loc, f"cannot sum {ni.source} into node {name}: affine unit conversion (offset {b}) is not a sum")
+                    continue
+                srcs.append(s)
+                coefs.append(ni.gain * a)
+            self.node_src[slot] = (srcs, coefs)
+
+    def build_connections(self) -> None:
+        for i, conn in enumerate(self.arch.connections):
+            loc = f"connections[{i}]"
+            s = self.source_slot(conn.source, loc)
+            d = self.target_slot(conn.target, loc, f"a connection from {conn.source}")
+            if s is None or d is None:
+                continue
+            if conn.suppress_unit_conversion:
+                a, b = 1.0, 0.0
+            else:
+                conv = _convert(self.slot_unit_obj[s], self.slot_units[s], self.slot_unit_obj[d], self.slot_units[d])
+                if isinstance(conv, str):
+                    self.err(loc, f"cannot connect {conn.source} -> {conn.target}: {conv}; "
+                             "set 'suppress_unit_conversion: true' on the connection to connect anyway")
+                    continue
+                a, b = conv
+            self.in_source[d] = (s, conn.gain * a, conn.gain * b + conn.offset)
+
+    def build_bindings(self) -> None:
+        prof = self.profile
+        for i, binding in enumerate(self.arch.inputs):
+            loc = f"inputs[{i}]"
+            channel = None
+            if prof is not None:
+                channel = prof.channels.get(binding.channel)
+                if channel is None:
+                    self.err(loc, f"the profile has no channel '{binding.channel}'" + _suggest(binding.channel, list(prof.channels)))
+            for order, ref in enumerate((binding.to, *binding.derivatives)):
+                d = self.target_slot(ref, loc, f"profile channel '{binding.channel}'")
+                if d is None:
+                    continue
+                a, b = 1.0, 0.0
+                if channel is not None:
+                    continuity = getattr(channel, "continuity", 2)
+                    if order > 0 and continuity < order:
+                        treatment = getattr(channel, "treatment", "?")
+                        self.err(
+                            loc,
+                            f"{ref} needs derivative {order} of channel '{binding.channel}', but its "
+                            f"treatment '{treatment}' is only C{max(continuity, 0)}"
+                            + (" (discontinuous)" if continuity < 0 else "")
+                            + "; use 'interpolate' or 'smooth'",
+                        )
+                        continue
+                    si: Unit = getattr(channel, "si_unit")
+                    if order:
+                        exps = list(si.exponents)
+                        exps[2] -= order
+                        si = Unit(tuple(exps), 1.0, 0.0, f"({si.name})/s{order if order > 1 else ''}")
+                    else:
+                        si = Unit(si.exponents, 1.0, 0.0, si.name)
+                    conv = _convert(si, si.name, self.slot_unit_obj[d], self.slot_units[d])
+                    if isinstance(conv, str):
+                        self.err(loc, f"channel '{binding.channel}' (unit {getattr(channel, 'unit', '?')!r}) cannot drive {ref}: {conv}")
+                        continue
+                    a, b = conv
+                self.profile_bindings.append(
+                    ProfileBinding(d, binding.channel, order, binding.gain * a, binding.gain * b + binding.offset)
+                )
+
+    def check_unconnected(self) -> None:
+        bound = {b.slot for b in self.profile_bindings}
+        for name, decl in self.arch.components.items():
+            info = self.infos[name]
+            missing = []
+            for var in info.variables.values():
+                if var.causality != "input":
+                    continue
+                public = {v: k for k, v in decl.map.items()}.get(var.name, var.name)
+                slot = self.index.get(f"{name}.{public}")
+                if slot is not None and (slot in self.in_source or slot in bound):
+                    continue
+                allowed = decl.unconnected == "allow" or (
+                    isinstance(decl.unconnected, tuple) and public in decl.unconnected
+                )
+                if not allowed:
+                    missing.append(public)
+            if missing:
+                self.err(
+                    f"components.{name}",
+                    f"inputs of {name} are neither connected nor bound to the profile: "
+                    f"{', '.join(missing)}; connect them, or list them under 'unconnected:' to keep their start values",
+                )
+            if isinstance(decl.unconnected, tuple):
+                for u in decl.unconnected:
+                    v = info.variables.get(decl.map.get(u, u))
+                    if v is None or v.causality != "input":
+                        self.err(f"components.{name}.unconnected", f"'{u}' is not an input of {name}" + _suggest(u, [n for n, x in info.variables.items() if x.causality == "input"]))
+
+    # -- stage 2: graph and schedule --------------------------------------------------
+
+    def edges(self) -> dict[int, list[int]]:
+        """Dependency edges: u -> v means v must be computed after u."""
+        succ: dict[int, list[int]] = {i: [] for i in range(len(self.slot_names))}
+        for d, (s, _a, _b) in self.in_source.items():
+            succ[s].append(d)
+        for n, (srcs, _c) in self.node_src.items():
+            for s in srcs:
+                succ[s].append(n)
+        # feedthrough inside components
+        for ci, name in enumerate(self.arch.components):
+            info = self.infos[name]
+            decl = self.arch.components[name]
+            reverse = {v: k for k, v in decl.map.items()}
+            inputs = {v.name: self.index[f"{name}.{reverse.get(v.name, v.name)}"] for v in info.variables.values()
+                      if v.causality == "input" and v.type == "real"}
+            for v in info.variables.values():
+                if v.causality != "output" or v.type != "real":
+                    continue
+                o = self.index[f"{name}.{reverse.get(v.name, v.name)}"]
+                deps = inputs.keys() if v.dependencies is None else [x for x in v.dependencies if x in inputs]
+                for x in deps:
+                    succ[inputs[x]].append(o)
+            del ci
+        return succ
+
+    def schedule(self) -> tuple[list[Op], list[Exchange], list[Loop]]:
+        succ = self.edges()
+        sccs = _tarjan(len(self.slot_names), succ)  # reverse topological order
+        sccs.reverse()
+        profile_slots = {b.slot for b in self.profile_bindings}
+        n_comp = len(self.arch.components)
+        # what each component has set / read so far in the pass
+        set_done: list[set[int]] = [set() for _ in range(n_comp)]
+        read_done: list[set[int]] = [set() for _ in range(n_comp)]
+        final: set[int] = set(profile_slots)
+        # inputs nobody drives keep their start value: final from the start, never set
+        for slot, (ci, _v, is_in) in self.owner.items():
+            if is_in and slot not in self.in_source and slot not in profile_slots:
+                final.add(slot)
+                set_done[ci].add(slot)
+        comp_inputs: list[list[int]] = [[] for _ in range(n_comp)]
+        comp_outputs: list[list[int]] = [[] for _ in range(n_comp)]
+        for slot, (ci, _v, is_in) in sorted(self.owner.items()):
+            (comp_inputs if is_in else comp_outputs)[ci].append(slot)
+        out_deps: dict[int, set[int]] = {}
+        for u, vs in succ.items():
+            for v in vs:
+                if v in self.owner and not self.owner[v][2]:
+                    out_deps.setdefault(v, set()).add(u)
+
+        ops: list[Op] = []
+        loops: list[Loop] = []
+
+        def exchange_for(ci: int, need: int, avail: set[int]) -> Exchange:
+            sets = [s for s in comp_inputs[ci] if s in avail and s not in set_done[ci]]
+            gets = [o for o in comp_outputs[ci] if o not in read_done[ci]
+                    and out_deps.get(o, set()) <= (avail | set_done[ci] | set(sets))]
+            if need not in gets:
+                gets.append(need)
+            set_done[ci].update(sets)
+            read_done[ci].update(gets)
+            return self._exchange(ci, sets, gets)
+
+        for scc in sccs:
+            if len(scc) == 1 and scc[0] not in succ[scc[0]]:
+                v = scc[0]
+                op = self._single(v, final, read_done, exchange_for)
+                if op is not None:
+                    _append(ops, op)
+                final.add(v)
+                continue
+            loop = self._loop(scc, succ, final, set_done, read_done, comp_inputs, comp_outputs, out_deps, len(loops))
+            if loop is None:
+                continue
+            loops.append(loop)
+            ops.append(loop)
+            final.update(scc)
+
+        # inputs computed after their component was last exchanged (no feedthrough to any
+        # output) must still be set before doStep
+        late = []
+        for ci in range(n_comp):
+            rest = [s for s in comp_inputs[ci] if s not in set_done[ci]]
+            if rest:
+                late.append(self._exchange(ci, rest, []))
+        return ops, late, loops
+
+    def _exchange(self, ci: int, sets: list[int], gets: list[int]) -> Exchange:
+        return Exchange(
+            component=ci,
+            set_slots=np.array(sets, dtype=np.intp),
+            set_vars=tuple(self.owner[s][1] for s in sets),
+            get_slots=np.array(gets, dtype=np.intp),
+            get_vars=tuple(self.owner[o][1] for o in gets),
+        )
+
+    def _single(self, v: int, final: set[int], read_done: list[set[int]], exchange_for: object) -> Op | None:
+        if v in self.in_source:
+            s, a, b = self.in_source[v]
+            return Transfer(np.array([v], np.intp), np.array([s], np.intp), np.array([a]), np.array([b]))
+        if v in self.node_src:
+            srcs, coefs = self.node_src[v]
+            return NodeSum(v, np.array(srcs, np.intp), np.array(coefs, np.float64))
+        if v in self.owner:
+            ci, _var, is_in = self.owner[v]
+            if is_in:
+                return None  # profile-bound or left at start: nothing to compute
+            if v in read_done[ci]:
+                return None
+            return exchange_for(ci, v, final)  # type: ignore[operator, no-any-return]
+        return None
+
+    def _loop(
+        self,
+        scc: list[int],
+        succ: Mapping[int, list[int]],
+        final: set[int],
+        set_done: list[set[int]],
+        read_done: list[set[int]],
+        comp_inputs: list[list[int]],
+        comp_outputs: list[list[int]],
+        out_deps: Mapping[int, set[int]],
+        number: int,
+    ) -> Loop | None:
+        members = set(scc)
+        inner = {u: [v for v in succ[u] if v in members] for u in scc}
+        tear = _choose_tears(members, inner, lambda u: u in self.in_source)
+        # order the members with the tear edges cut
+        cut = {u: [v for v in inner[u] if v not in tear] for u in scc}
+        order = _toposort(list(members), cut)
+        avail = set(final) | set(tear)
+        body: list[Exchange | Transfer | NodeSum] = []
+        loop_set: dict[int, set[int]] = {}
+        for v in order:
+            if v in tear:
+                continue
+            if v in self.in_source or v in self.node_src:
+                op = self._single(v, avail, read_done, None)
+                assert op is not None and not isinstance(op, Loop)
+                _append(body, op)
+            elif v in self.owner and not self.owner[v][2]:
+                ci = self.owner[v][0]
+                # inside a loop every evaluation sets the loop's inputs again
+                sets = [s for s in comp_inputs[ci] if s in avail and (s in members or s not in set_done[ci])]
+                gets = [o for o in comp_outputs[ci] if o in members and o not in loop_set.setdefault(ci, set())
+                        and out_deps.get(o, set()) <= (avail | set_done[ci])]
+                if v not in gets:
+                    gets.append(v)
+                loop_set[ci].update(gets)
+                set_done[ci].update(sets)
+                read_done[ci].update(gets)
+                body.append(self._exchange(ci, sets, gets))
+            avail.add(v)
+        tear_sorted = sorted(tear)
+        update = Transfer(
+            np.array(tear_sorted, np.intp),
+            np.array([self.in_source[t][0] for t in tear_sorted], np.intp),
+            np.array([self.in_source[t][1] for t in tear_sorted]),
+            np.array([self.in_source[t][2] for t in tear_sorted]),
+        )
+        names = tuple(self.slot_names[u] for u in sorted(scc))
+        comps = sorted({self.slot_names[u].split(".")[0] for u in scc if u in self.owner})
+        name = f"loop{number + 1}: " + " <-> ".join(comps)
+        _log.debug("algebraic loop %s over %s, tearing %s", name, names, [self.slot_names[t] for t in tear_sorted])
+        return Loop(name, names, np.array(tear_sorted, np.intp), tuple(body), update)
+
+
+def _append(ops: list, op: object) -> None:  # type: ignore[type-arg]
+    """Append, merging consecutive transfers into one vectorised transfer."""
+    if isinstance(op, Transfer) and ops and isinstance(ops[-1], Transfer):
+        last = ops[-1]
+        # a transfer may only merge if it does not read what the previous one writes
+        if not np.isin(op.src, last.dst).any():
+            ops[-1] = Transfer(
+                np.concatenate([last.dst, op.dst]),
+                np.concatenate([last.src, op.src]),
+                np.concatenate([last.a, op.a]),
+                np.concatenate([last.b, op.b]),
+            )
+            return
+    ops.append(op)
+
+
+def _tarjan(n: int, succ: Mapping[int, list[int]]) -> list[list[int]]:
+    """Strongly connected components, iteratively (reverse topological order)."""
+    index = [-1] * n
+    low = [0] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    out: list[list[int]] = []
+    counter = 0
+    for root in range(n):
+        if index[root] != -1:
+            continue
+        work = [(root, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter
+                counter += 1
+                stack.append(v)
+                on_stack[v] = True
+            children = succ[v]
+            recurse = False
+            for j in range(i, len(children)):
+                w = children[j]
+                if index[w] == -1:
+                    work.append((v, j + 1))
+                    work.append((w, 0))
+                    recurse = True
+                    break
+                if on_stack[w]:
+                    low[v] = min(low[v], index[w])
+            if recurse:
+                continue
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                out.append(sorted(comp))
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[v])
+    return out
+
+
+def _toposort(nodes: list[int], succ: Mapping[int, list[int]]) -> list[int]:
+    indeg = {u: 0 for u in nodes}
+    for u in nodes:
+        for v in succ[u]:
+            indeg[v] += 1
+    ready = sorted(u for u in nodes if indeg[u] == 0)
+    out = []
+    while ready:
+        u = ready.pop(0)
+        out.append(u)
+        for v in sorted(succ[u]):
+            indeg[v] -= 1
+            if indeg[v] == 0:
+                ready.append(v)
+        ready.sort()
+    if len(out) != len(nodes):
+        msg = "internal error: cycle left after tearing"
+        raise AssertionError(msg)
+    return out
+
+
+def _has_cycle(nodes: set[int], succ: Mapping[int, list[int]]) -> bool:
+    try:
+        _toposort(sorted(nodes), {u: [v for v in succ[u] if v in nodes] for u in nodes})
+    except AssertionError:
+        return True
+    return False
+
+
+def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: object) -> set[int]:
+    """Greedy feedback set of input slots: cut the incoming edges of the chosen slots."""
+    tear: set[int] = set()
+    candidates = sorted(u for u in members if tearable(u))  # type: ignore[operator]
+
+    def cut_graph() -> dict[int, list[int]]:
+        return {u: [v for v in inner[u] if v not in tear] for u in members}
+
+    while _has_cycle(members, cut_graph()):
+        graph = cut_graph()
+        indeg = {u: 0 for u in members}
+        for u in members:
+            for v in graph[u]:
+                indeg[v] += 1
+        best = max((u for u in candidates if u not in tear), key=lambda u: (indeg[u], -u))
+        tear.add(best)
+    return tear
+
+
+def wire(
+    arch: Architecture, infos: Mapping[str, ModelInfo], profile: ProfileLike | None = None
+) -> WiredSystem:
+    """Check an architecture against its FMUs and build the schedule.
+
+    Parameters
+    ----------
+    arch
+        The flattened architecture.
+    infos
+        Model information per component name.
+    profile
+        The flight profile, to check channel names, units and smoothness of bindings.
+
+    Raises
+    ------
+    WiringError
+        Listing every problem found.
+    """
+    b = _Builder(arch, infos, profile)
+    b.build_slots()
+    b.build_nodes()
+    b.build_connections()
+    b.build_bindings()
+    b.check_unconnected()
+    for name, probe in arch.probes.items():
+        b.signal_slot(probe.signal, f"probes.{name}")
+    for i, f in enumerate(arch.fuel):
+        b.signal_slot(f, f"fuel[{i}]")
+    for i, f in enumerate(arch.baseline_fuel):
+        b.signal_slot(f, f"baseline_fuel[{i}]")
+    for i, extra in enumerate(arch.record.variables):
+        b.signal_slot(extra, f"record.variables[{i}]")
+    if b.problems:
+        raise WiringError(b.problems)
+    ops, late, loops = b.schedule()
+    node_targets: dict[str, list[tuple[int, float, float]]] = {n: [] for n in arch.nodes}
+    for d, (s, a, off) in b.in_source.items():
+        name = b.slot_names[s]
+        if name in node_targets:
+            node_targets[name].append((d, a, off))
+    return WiredSystem(
+        architecture=arch,
+        components=tuple(
+            ComponentPlan(name, infos[name], {decl.map.get(k, k): v for k, v in decl.parameters.items()})
+            for name, decl in arch.components.items()
+        ),
+        slot_names=tuple(b.slot_names),
+        slot_units=tuple(b.slot_units),
+        profile_bindings=tuple(b.profile_bindings),
+        schedule=tuple(ops),
+        late=tuple(late),
+        loops=tuple(loops),
+        node_slots={n: b.index[n] for n in arch.nodes},
+        node_targets={k: tuple(v) for k, v in node_targets.items()},
+        record_slots=np.arange(len(b.slot_names), dtype=np.intp),
+        notes=tuple(b.notes),
+    )

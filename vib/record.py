@@ -1,0 +1,185 @@
+"""Stage 5: the recorded result of one run, and its folder on disk.
+
+A run folder holds ``timeseries.parquet`` (index ``time`` [s], one column per
+``instance.variable`` or node, SI units as declared by the FMUs; the units are stored in the
+Parquet schema metadata) and ``summary.json`` (criteria, fuel, loop statistics, provenance).
+Files are written to a temporary name in the same folder and renamed into place; an
+existing run folder is never overwritten without ``force``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from vib.errors import VibError
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from vib.manifest import Architecture
+
+__all__ = ["RunResult", "SavedRun", "atomic_write_bytes", "read_run", "write_run"]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class RunResult:
+    """Recorded time series of one run.
+
+    Attributes
+    ----------
+    time
+        Recorded communication points [s], shape (n,).
+    values
+        Shape (n, len(columns)); SI units as in ``units``.
+    loop_iterations, loop_residuals
+        Per recorded point and algebraic loop: Newton iterations and max |residual|.
+    node_residuals
+        Per recorded point and node: max |node value - value set on the input it drives|
+        (zero for nodes outside loops; the loop residual otherwise).
+    """
+
+    architecture: Architecture
+    time: FloatArray
+    values: FloatArray
+    columns: tuple[str, ...]
+    units: tuple[str, ...]
+    loop_names: tuple[str, ...]
+    loop_iterations: npt.NDArray[np.int64]
+    loop_residuals: FloatArray
+    node_names: tuple[str, ...]
+    node_residuals: FloatArray
+    step: float
+    n_steps: int
+    wall_time: float
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+
+    def signal(self, name: str) -> FloatArray:
+        """One recorded column by name."""
+        try:
+            return self.values[:, self.columns.index(name)]
+        except ValueError:
+            import difflib
+
+            close = difflib.get_close_matches(name, self.columns, n=3)
+            hint = f" (did you mean {', '.join(close)}?)" if close else ""
+            msg = f"no recorded signal {name!r}{hint}"
+            raise VibError(msg) from None
+
+    def frame(self) -> pd.DataFrame:
+        """The time series as a DataFrame indexed by ``time``."""
+        import pandas as pd
+
+        df = pd.DataFrame(self.values, columns=list(self.columns))
+        df.index = pd.Index(self.time, name="time")
+        return df
+
+
+@dataclass(frozen=True, slots=True)
+class SavedRun:
+    """A run folder read back."""
+
+    path: Path
+    frame: pd.DataFrame
+    units: Mapping[str, str]
+    summary: Mapping[str, Any]
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to a temporary file next to ``path`` and rename it into place."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, force: bool = False) -> Path:
+    """Write ``timeseries.parquet`` and ``summary.json`` into ``out_dir``.
+
+    Raises
+    ------
+    VibError
+        If ``out_dir`` already holds a run and ``force`` is false.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out_dir = Path(out_dir)
+    existing = [p for p in (out_dir / "timeseries.parquet", out_dir / "summary.json") if p.exists()]
+    if existing and not force:
+        msg = f"{out_dir}: already holds a run ({existing[0].name}); use --force to overwrite it"
+        raise VibError(msg)
+    if out_dir.exists() and not out_dir.is_dir():
+        msg = f"{out_dir}: exists and is not a folder"
+        raise VibError(msg)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]
+    meta = {
+        b"vib.units": json.dumps(dict(zip(result.columns, result.units, strict=True))).encode(),
+        b"vib.loops": json.dumps(list(result.loop_names)).encode(),
+    }
+    table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(meta)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression="zstd")
+    atomic_write_bytes(out_dir / "timeseries.parquet", sink.getvalue().to_pybytes())
+    text = json.dumps(summary, indent=2, sort_keys=False, default=_json_default) + "\n"
+    atomic_write_bytes(out_dir / "summary.json", text.encode())
+    return out_dir
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    msg = f"cannot write {type(value).__name__} to JSON"
+    raise TypeError(msg)
+
+
+def read_run(path: str | Path) -> SavedRun:
+    """Read a run folder written by :func:`write_run`.
+
+    Raises
+    ------
+    VibError
+        Missing or unreadable files, naming which.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    ts = path / "timeseries.parquet"
+    sj = path / "summary.json"
+    for p in (ts, sj):
+        if not p.is_file():
+            msg = f"{path}: not a run folder: {p.name} is missing"
+            raise VibError(msg)
+    try:
+        table = pq.read_table(ts)
+    except (OSError, pa.ArrowException) as e:
+        msg = f"{ts}: cannot read: {e}"
+        raise VibError(msg) from e
+    try:
+        summary = json.loads(sj.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as e:
+        msg = f"{sj}: cannot read: {e}"
+        raise VibError(msg) from e
+    meta = table.schema.metadata or {}
+    units = json.loads(meta.get(b"vib.units", b"{}"))
+    frame = table.to_pandas().set_index("time")
+    return SavedRun(path, frame, units, summary)
