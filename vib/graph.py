@@ -197,6 +197,8 @@ class _Builder:
         self.owner: dict[int, tuple[int, str, bool]] = {}
         self.node_src: dict[int, tuple[list[int], list[float]]] = {}
         self.comp_index = {name: i for i, name in enumerate(arch.components)}
+        # targets of connections/bindings that failed: not reported again as unconnected
+        self.attempted: set[str] = set()
 
     # -- helpers --------------------------------------------------------------------
 
@@ -374,6 +376,7 @@ class _Builder:
     def build_connections(self) -> None:
         for i, conn in enumerate(self.arch.connections):
             loc = f"connections[{i}]"
+            self.attempted.add(conn.target)
             s = self.source_slot(conn.source, loc)
             d = self.target_slot(conn.target, loc, f"a connection from {conn.source}")
             if s is None or d is None:
@@ -399,6 +402,7 @@ class _Builder:
                 if channel is None:
                     self.err(loc, f"the profile has no channel '{binding.channel}'" + _suggest(binding.channel, list(prof.channels)))
             for order, ref in enumerate((binding.to, *binding.derivatives)):
+                self.attempted.add(ref)
                 d = self.target_slot(ref, loc, f"profile channel '{binding.channel}'")
                 if d is None:
                     continue
@@ -442,6 +446,8 @@ class _Builder:
                 public = {v: k for k, v in decl.map.items()}.get(var.name, var.name)
                 slot = self.index.get(f"{name}.{public}")
                 if slot is not None and (slot in self.in_source or slot in bound):
+                    continue
+                if f"{name}.{public}" in self.attempted:
                     continue
                 allowed = decl.unconnected == "allow" or (
                     isinstance(decl.unconnected, tuple) and public in decl.unconnected

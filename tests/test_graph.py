@@ -1,0 +1,139 @@
+"""Wiring checks and the feedthrough schedule (fakes: no compiler needed)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from fakes import FakeSpec, fake_info
+from vib.errors import WiringError
+from vib.graph import Exchange, Loop, NodeSum, Transfer, wire
+from vib.manifest import load_architecture
+
+GEN = FakeSpec(
+    inputs={"I_load": ("A", 0.0), "omega": ("rad/s", 100.0)},
+    outputs={"V_bus": ("V", ["I_load"]), "P_shaft": ("W", ["I_load"]), "tau": ("N.m", ["I_load", "omega"])},
+    parameters={"R": ("Ohm", 0.1)},
+)
+ENGINE = FakeSpec(
+    inputs={"P_shaft": ("W", 0.0), "omega_spool": ("rad/s", 1000.0)},
+    outputs={"omega_out": ("rad/s", ["omega_spool"]), "mdot": ("kg/s", ["P_shaft"]), "m": ("kg", [])},
+)
+LOAD = FakeSpec(inputs={"V_bus": ("V", 270.0)}, outputs={"I_bus": ("A", None)})
+
+
+def wired_from(tmp_path: Path, text: str, specs: dict[str, FakeSpec]):
+    p = tmp_path / "a.yaml"
+    p.write_text(text)
+    arch = load_architecture(p)
+    return wire(arch, {n: fake_info(n, specs[arch.components[n].fmu]) for n in arch.components})
+
+
+SPECS = {"gen": GEN, "engine": ENGINE, "load": LOAD}
+
+CHAIN = """\
+name: chain
+grid: {start: 0, stop: 1, step: 0.1}
+components:
+  eng: {fmu: engine, unconnected: [omega_spool]}
+  g: {fmu: gen}
+  l1: {fmu: load}
+  l2: {fmu: load}
+nodes:
+  bus: {domain: electric, inputs: [l1.I_bus, l2.I_bus]}
+connections:
+  - eng.omega_out -> g.omega
+  - g.P_shaft -> eng.P_shaft
+  - bus -> g.I_load
+  - g.V_bus -> l1.V_bus
+  - g.V_bus -> l2.V_bus
+"""
+
+
+def test_variable_level_feedthrough_avoids_a_spurious_engine_generator_loop(tmp_path) -> None:
+    # at component level eng -> g (omega) and g -> eng (P_shaft) look like a loop, but
+    # omega_out depends only on omega_spool: the only real loop is V_bus <-> load currents
+    w = wired_from(tmp_path, CHAIN, SPECS)
+    assert len(w.loops) == 1
+    loop = w.loops[0]
+    assert loop.name == "loop1: g <-> l1 <-> l2"
+    assert set(loop.variables) == {"g.I_load", "g.V_bus", "l1.V_bus", "l2.V_bus", "l1.I_bus", "l2.I_bus", "bus"}
+    assert [w.slot_names[t] for t in loop.tear] == ["g.I_load"]
+    # schedule: engine speed first, generator speed, the loop, then engine fuel from P_shaft
+    first = [op for op in w.schedule if isinstance(op, Exchange) and "omega_out" in op.get_vars]
+    assert len(first) == 1
+    assert w.components[first[0].component].name == "eng"
+    assert "mdot" not in first[0].get_vars  # it needs P_shaft, known only after the loop
+    eng_fuel = [i for i, op in enumerate(w.schedule) if isinstance(op, Exchange) and "mdot" in op.get_vars]
+    assert len(eng_fuel) == 1
+    op = w.schedule[eng_fuel[0]]
+    assert isinstance(op, Exchange)
+    assert op.set_vars == ("P_shaft",)
+    assert eng_fuel[0] > w.schedule.index(loop)
+    body = [type(op) for op in loop.body]
+    assert NodeSum in body
+    assert Transfer in body
+
+
+BAD = """\
+name: bad
+grid: {start: 0, stop: 1, step: 0.1}
+components:
+  g: {fmu: gen, parameters: {R: abc, V_bus: 3, Rr: 1}}
+  l1: {fmu: load}
+  l2: {fmu: load}
+  eng: {fmu: engine, unconnected: [omega_spol]}
+connections:
+  - g.V_bus -> l1.V_bus
+  - l2.I_bus -> l1.V_bus
+  - l1.V_bus -> g.I_load
+  - g.V_bsu -> l2.V_bus
+  - g.tau -> g.V_bus
+"""
+
+
+def test_every_wiring_problem_is_reported_with_its_line(tmp_path) -> None:
+    with pytest.raises(WiringError) as info:
+        wired_from(tmp_path, BAD, SPECS)
+    text = str(info.value)
+    expected = [
+        "a.yaml:4: components.g.parameters.R: expected a real value for 'R' (Float64) (got 'abc')",
+        "a.yaml:4: components.g.parameters.V_bus: 'V_bus' of g is not a parameter (causality 'output'); it cannot be set",
+        "a.yaml:4: components.g.parameters.Rr: g (g.fake) has no parameter 'Rr' (did you mean 'R'?)",
+        "a.yaml:10: connections[1]: l1.V_bus is driven more than once (fan-in only through a node)",
+        "a.yaml:11: connections[2]: cannot use l1.V_bus as a source: its causality is 'input', expected 'output'",
+        "a.yaml:12: connections[3]: g (g.fake) has no variable 'V_bsu' (did you mean 'V_bus'?)",
+        "a.yaml:13: connections[4]: cannot drive g.V_bus by a connection from g.tau: its causality is 'output', expected 'input'",
+        "a.yaml:4: components.g: inputs of g are neither connected nor bound to the profile: omega;",
+        "a.yaml:7: components.eng.unconnected: 'omega_spol' is not an input of eng (did you mean 'omega_spool'?)",
+        "a.yaml:7: components.eng: inputs of eng are neither connected nor bound to the profile: P_shaft, omega_spool",
+    ]
+    for e in expected:
+        assert e in text, e
+    assert text.startswith("wiring: ")
+
+
+def test_variable_name_mapping_lets_a_vendor_fmu_replace_a_reference_one(tmp_path) -> None:
+    vendor = FakeSpec(inputs={"Iload": ("A", 0.0), "w": ("rad/s", 0.0)},
+                      outputs={"Vdc": ("V", ["Iload"]), "Pm": ("W", ["Iload"]), "T": ("N.m", None)},
+                      parameters={"Rsrc": ("Ohm", 0.1)})
+    text = CHAIN.replace("g: {fmu: gen}", "g: {fmu: vendor, map: {V_bus: Vdc, I_load: Iload, omega: w, P_shaft: Pm, tau: T, R: Rsrc}, parameters: {R: 0.2}}")
+    w = wired_from(tmp_path, text, {**SPECS, "vendor": vendor})
+    # recorded names keep the role's names; the exchange uses the vendor's
+    assert "g.V_bus" in w.slot_names
+    assert "g.Vdc" not in w.slot_names
+    g = [p for p in w.components if p.name == "g"][0]
+    assert g.parameters == {"Rsrc": 0.2}
+    loop = w.loops[0]
+    assert isinstance(loop, Loop)
+    gvars = {v for op in loop.body if isinstance(op, Exchange) and w.components[op.component].name == "g" for v in op.get_vars}
+    assert "Vdc" in gvars
+
+
+def test_unconnected_allow_keeps_start_values(tmp_path) -> None:
+    text = "name: u\ngrid: {start: 0, stop: 1, step: 0.5}\ncomponents:\n  g: {fmu: gen, unconnected: allow}\n"
+    w = wired_from(tmp_path, text, SPECS)
+    ex = [op for op in w.schedule if isinstance(op, Exchange)]
+    assert len(ex) == 1
+    assert ex[0].set_vars == ()  # inputs stay at their start values, never set
