@@ -1,0 +1,95 @@
+/*
+ * ECSPack: conventional bleed-air ECS pack (A320 class, DOMAIN.md §4.1 and §4.2). The pack
+ * flow control valve schedules flow_factor (LO/NORM/HI) times the fresh-air demand; hot trim
+ * air is tapped upstream of the pack on top of it. Also usable as a pneumatic wing anti-ice
+ * load (flow_factor 1, trim_fraction 0). Algebraic. Equations: README.md.
+ */
+#include <math.h>
+
+#include "component.h"
+
+void setStartValues(ModelInstance *comp) {
+    M(mdot_demand) = 0.0;
+
+    M(flow_factor) = 1.0;
+    M(trim_fraction) = 0.025;
+    M(cp_air) = 1005.0;
+    M(T_bleed) = 473.15;
+    M(T_ref) = 216.65;
+
+    M(mdot_bleed) = 0.0;
+    M(P_pneu) = 0.0;
+    M(mdot_trim) = 0.0;
+}
+
+Status calculateValues(ModelInstance *comp) {
+    double mdot_pack;
+
+    if (!(M(mdot_demand) >= 0.0)) {
+        logError(comp, "%s: input mdot_demand = %.6g kg/s is negative: expected a flow >= 0",
+                 comp->instanceName, M(mdot_demand));
+        return Error;
+    }
+    mdot_pack = M(flow_factor) * M(mdot_demand);
+    M(mdot_trim) = M(trim_fraction) * mdot_pack;
+    M(mdot_bleed) = mdot_pack + M(mdot_trim);
+    /* bookkeeping only: enthalpy of the bleed above the reference temperature (DOMAIN.md §4.2) */
+    M(P_pneu) = M(mdot_bleed) * M(cp_air) * (M(T_bleed) - M(T_ref));
+    return OK;
+}
+
+Status getFloat64(ModelInstance *comp, ValueReference vr, double *value) {
+    switch (vr) {
+        case vr_mdot_demand: *value = M(mdot_demand); return OK;
+        case vr_mdot_bleed: *value = M(mdot_bleed); return OK;
+        case vr_P_pneu: *value = M(P_pneu); return OK;
+        case vr_mdot_trim: *value = M(mdot_trim); return OK;
+        case vr_flow_factor: *value = M(flow_factor); return OK;
+        case vr_trim_fraction: *value = M(trim_fraction); return OK;
+        case vr_cp_air: *value = M(cp_air); return OK;
+        case vr_T_bleed: *value = M(T_bleed); return OK;
+        case vr_T_ref: *value = M(T_ref); return OK;
+    }
+    return refuseUnknown(comp, vr);
+}
+
+/* Store a parameter after checking the mode and lo <= value <= hi (lo excluded if lo_open). */
+static Status setParameter(ModelInstance *comp, ValueReference vr, double *field, double value,
+                           double lo, int lo_open, double hi) {
+    if (!isParameterSettable(comp)) {
+        logError(comp, "parameter %s (value reference %u) can only be set before initialization ends",
+                 vrName(vr), (unsigned)vr);
+        return Error;
+    }
+    if ((lo_open ? !(value > lo) : !(value >= lo)) || !(value <= hi)) {
+        logError(comp, "parameter %s (value reference %u) = %.16g is out of range: expected %s%g, %g]",
+                 vrName(vr), (unsigned)vr, value, lo_open ? "(" : "[", lo, hi);
+        return Error;
+    }
+    *field = value;
+    return OK;
+}
+
+Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
+    switch (vr) {
+        case vr_mdot_demand: M(mdot_demand) = value; return OK;
+        case vr_flow_factor: return setParameter(comp, vr, &M(flow_factor), value, 0.0, 1, 2.0);
+        case vr_trim_fraction: return setParameter(comp, vr, &M(trim_fraction), value, 0.0, 0, 1.0);
+        case vr_cp_air: return setParameter(comp, vr, &M(cp_air), value, 0.0, 1, HUGE_VAL);
+        case vr_T_bleed: return setParameter(comp, vr, &M(T_bleed), value, 0.0, 1, HUGE_VAL);
+        case vr_T_ref: return setParameter(comp, vr, &M(T_ref), value, 0.0, 1, HUGE_VAL);
+        case vr_mdot_bleed:
+        case vr_P_pneu:
+        case vr_mdot_trim:
+            return refuseOutput(comp, vr, vrName(vr));
+    }
+    return refuseUnknown(comp, vr);
+}
+
+Status doStep(ModelInstance *comp, double t, double h) {
+    /* algebraic model: no state to advance */
+    (void)comp;
+    (void)t;
+    (void)h;
+    return OK;
+}
