@@ -21,8 +21,12 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from ctypes import byref
+
 import fmpy
+from fmpy import fmi2, fmi3
 from fmpy.fmi1 import FMICallException
+from fmpy.logging import addLoggerProxy as add_logger_proxy
 
 from vib.errors import FMUCallError
 from vib.fmu_build import build_fmu, source_root
@@ -96,6 +100,7 @@ class Harness:
         self.fmu: Any = None
         self._unzipdir: str | None = None
         self._logger: Callable[..., None] | None = None
+        self._callbacks: Any = None
         self._initialized = False
         self._segment_start = start
         self._segment_step = 0.0
@@ -110,13 +115,7 @@ class Harness:
         fmpy.extract(str(self.path), self._unzipdir)
         self._logger = self._make_logger()
         try:
-            self.fmu = fmpy.instantiate_fmu(
-                self._unzipdir,
-                self.model_description,
-                fmi_type="CoSimulation",
-                logger=self._logger,
-                debug_logging=self.debug_logging,
-            )
+            self.fmu = self._instantiate()
             if self.fmi_version == 2:
                 self.call("setupExperiment", startTime=self.start, stopTime=self.stop)
             if self.parameters:
@@ -127,6 +126,30 @@ class Harness:
             self._free()
             raise
         return self
+
+    def _instantiate(self) -> Any:
+        """Instantiate with our instance name and logger (fmpy.instantiate_fmu cannot name it)."""
+        cs = self.model_description.coSimulation
+        args = {
+            "guid": self.model_description.guid,
+            "unzipDirectory": self._unzipdir,
+            "modelIdentifier": cs.modelIdentifier,
+            "instanceName": self.instance_name,
+        }
+        if self.fmi_version == 2:
+            callbacks = fmi2.fmi2CallbackFunctions()
+            callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(self._logger)
+            callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+            callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmpy.free)
+            # native proxy: formats the variadic FMI 2 message before it reaches Python
+            add_logger_proxy(byref(callbacks))
+            self._callbacks = callbacks
+            fmu = fmi2.FMU2Slave(**args)
+            fmu.instantiate(callbacks=callbacks, loggingOn=self.debug_logging)
+        else:
+            fmu = fmi3.FMU3Slave(**args)
+            fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._logger)
+        return fmu
 
     def initialize(self) -> None:
         """Enter and exit initialization mode."""

@@ -121,6 +121,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
     BEGIN("fmi2ExitInitializationMode", ModeInitialization)
     comp->mode = ModeStep;
     comp->valuesDirty = true;
+    logInfo(comp, "%s initialized at t = %.16g s", comp->instanceName, comp->time);
     END(OK);
 }
 

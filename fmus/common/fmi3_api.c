@@ -161,6 +161,7 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) {
     BEGIN("fmi3ExitInitializationMode", ModeInitialization)
     comp->mode = ModeStep;
     comp->valuesDirty = true;
+    logInfo(comp, "%s initialized at t = %.16g s", comp->instanceName, comp->time);
     END(OK);
 }
 
