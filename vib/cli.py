@@ -40,6 +40,71 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from vib.simulation import validate
+
+    wired = validate(args.manifest, args.profile)
+    arch = wired.architecture
+    print(
+        f"{arch.path}: OK: {len(arch.components)} components, {len(arch.nodes)} nodes, "
+        f"{len(arch.connections)} connections, {len(wired.profile_bindings)} profile inputs, "
+        f"{len(wired.loops)} algebraic loop(s)"
+    )
+    for loop in wired.loops:
+        tears = ", ".join(wired.slot_names[t] for t in loop.tear)
+        print(f"  {loop.name}: {len(loop.variables)} variables, tearing {tears}")
+    return 0
+
+
+def _format_criteria(summary: dict[str, object]) -> str:
+    """The probes' criteria and the fuel delta as a text table."""
+    rows = [("probe", "domain", "energy [kJ]", "average [kW]", "peak [kW]", "at [s]", "T [s]")]
+    criteria = summary.get("criteria") or {}
+    assert isinstance(criteria, dict)
+    for name, c in criteria.items():
+        rows.append((
+            name, str(c["domain"]), f"{c['energy_J'] / 1e3:.3f}", f"{c['average_W'] / 1e3:.4f}",
+            f"{c['peak_W'] / 1e3:.4f}", f"{c['peak_time_s']:.3f}", f"{c['window_s']:g}",
+        ))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    lines = ["  ".join(v.rjust(w) if i > 1 else v.ljust(w) for i, (v, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
+    fuel = summary.get("fuel")
+    if isinstance(fuel, dict):
+        text = f"fuel delta: {fuel['delta_kg']:.4f} kg"
+        if fuel.get("delta_percent") is not None:
+            text += f" ({fuel['delta_percent']:.3f} % of {fuel['baseline_kg']:.1f} kg baseline)"
+        lines.append(text)
+    return "\n".join(lines)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from vib.simulation import run_to_folder
+
+    out = args.out or Path("runs") / Path(args.manifest).stem
+    result, summary = run_to_folder(
+        args.manifest, out, profile=args.profile, force=args.force,
+        start=args.start, stop=args.stop, step=args.step,
+    )
+    print(f"{result.architecture.name}: {result.n_steps} steps in {result.wall_time:.2f} s -> {out}")
+    print(_format_criteria(summary))
+    return 0
+
+
+def _cmd_criteria(args: argparse.Namespace) -> int:
+    import json
+
+    from vib.record import atomic_write_bytes, read_run
+    from vib.simulation import recompute_criteria
+
+    run = read_run(args.run_dir)
+    summary = recompute_criteria(run, window=args.window)
+    if args.write:
+        text = json.dumps(summary, indent=2) + "\n"
+        atomic_write_bytes(Path(args.run_dir) / "summary.json", text.encode())
+    print(_format_criteria(summary))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="vib",
@@ -61,6 +126,27 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("inspect", help="print the variables and capabilities of an FMU")
     p.add_argument("fmu", type=Path, help="path to an .fmu file")
     p.set_defaults(handler=_cmd_inspect)
+
+    p = sub.add_parser("validate", help="check a manifest against its FMUs and profile")
+    p.add_argument("manifest", type=Path)
+    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
+    p.set_defaults(handler=_cmd_validate)
+
+    p = sub.add_parser("run", help="simulate one architecture and assess its power criteria")
+    p.add_argument("manifest", type=Path)
+    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
+    p.add_argument("--out", type=Path, default=None, help="run folder (default: runs/<manifest>)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--start", type=float, default=None, help="start time [s]")
+    p.add_argument("--stop", type=float, default=None, help="stop time [s]")
+    p.add_argument("--step", type=float, default=None, help="communication step [s]")
+    p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
+    p.add_argument("run_dir", type=Path)
+    p.add_argument("--window", type=float, default=None, help="window T [s] for every probe")
+    p.add_argument("--write", action="store_true", help="update the run's summary.json")
+    p.set_defaults(handler=_cmd_criteria)
 
     return parser
 

@@ -583,6 +583,7 @@ class FMUComponent:
                 raise self._fail("fmi3DoStep", status)
             if self._term.value:
                 raise self._fail("fmi3DoStep", 3, "the FMU requested to terminate the simulation")
+        self._time = time + step
 
     def close(self) -> None:
         """Terminate (if initialized) and free the instance, remove the extracted files."""

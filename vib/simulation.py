@@ -1,0 +1,266 @@
+"""The pipeline of one run: manifest -> FMUs -> wiring -> master -> criteria -> run folder.
+
+``load_architecture`` / ``validate`` / ``simulate`` are the public API; ``run_summary`` and
+``run_to_folder`` add the criteria and provenance that ``vib run`` and studies write.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import platform
+import sys
+from collections.abc import Callable, Mapping
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from vib import __version__
+from vib.errors import FMUBuildError, FMULoadError, ManifestError, Problem
+from vib.fmu import ModelInfo, read_model_info, resolve_fmu
+from vib.graph import WiredSystem, wire
+from vib.manifest import Architecture, load_architecture
+from vib.master import ComponentFactory, Grid, make_grid, simulate_wired
+from vib.profile import Profile, load_profile
+from vib.record import RunResult, SavedRun, write_run
+
+__all__ = [
+    "load_architecture",
+    "load_components",
+    "run_summary",
+    "run_to_folder",
+    "simulate",
+    "validate",
+]
+
+_log = logging.getLogger(__name__)
+
+
+def load_components(arch: Architecture) -> dict[str, ModelInfo]:
+    """Locate (building reference FMUs when needed) and read every component's FMU.
+
+    Raises
+    ------
+    ManifestError
+        One problem per component whose FMU cannot be found, built or read, located at its
+        ``fmu:`` field.
+    """
+    infos: dict[str, ModelInfo] = {}
+    problems: list[Problem] = []
+    for name, decl in arch.components.items():
+        try:
+            path = resolve_fmu(decl.fmu, arch.fmu_paths[name], decl.fmi_version)
+            info = read_model_info(path)
+        except (FMULoadError, FMUBuildError) as e:
+            problems.append(arch.problem(f"components.{name}.fmu", str(e)))
+            continue
+        if decl.fmi_version is not None and info.major != decl.fmi_version:
+            problems.append(
+                arch.problem(
+                    f"components.{name}.fmi_version",
+                    f"{info.path.name} is FMI {info.fmi_version}, but fmi_version {decl.fmi_version} was asked for",
+                )
+            )
+            continue
+        infos[name] = info
+    if problems:
+        raise ManifestError(problems)
+    return infos
+
+
+def _profile_for(arch: Architecture, profile: Profile | str | Path | None) -> Profile | None:
+    if isinstance(profile, Profile):
+        return profile
+    if profile is not None:
+        return load_profile(profile)
+    if arch.profile is not None:
+        return load_profile(arch.profile)
+    return None
+
+
+def validate(
+    architecture: Architecture | str | Path, profile: Profile | str | Path | None = None
+) -> WiredSystem:
+    """Check a manifest against its FMUs and profile without simulating."""
+    arch = architecture if isinstance(architecture, Architecture) else load_architecture(architecture)
+    prof = _profile_for(arch, profile)
+    return wire(arch, load_components(arch), prof)
+
+
+def simulate(
+    architecture: Architecture | str | Path,
+    profile: Profile | str | Path | None = None,
+    start: float | None = None,
+    stop: float | None = None,
+    step: float | None = None,
+    *,
+    factory: ComponentFactory | None = None,
+    infos: Mapping[str, ModelInfo] | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> RunResult:
+    """Run one architecture over a profile.
+
+    Parameters
+    ----------
+    architecture
+        An :class:`Architecture` or the path of its manifest.
+    profile
+        A :class:`Profile`, a profile path, or ``None`` for the manifest's profile.
+    start, stop, step
+        Override the manifest grid [s].
+    factory, infos
+        For tests: create components and give model information without FMUs.
+
+    Returns
+    -------
+    RunResult
+        With provenance (FMU SHA-256s, manifest digest, profile hash, versions).
+    """
+    arch = architecture if isinstance(architecture, Architecture) else load_architecture(architecture)
+    prof = _profile_for(arch, profile)
+    comps = dict(infos) if infos is not None else load_components(arch)
+    wired = wire(arch, comps, prof)
+    grid = make_grid(wired, prof, start, stop, step)
+    result = simulate_wired(wired, prof, grid, factory=factory, progress=progress)
+    return replace(result, provenance=provenance(arch, comps, prof, grid))
+
+
+def _file_sha(path: Path) -> str:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return ""
+
+
+def provenance(
+    arch: Architecture, infos: Mapping[str, ModelInfo], profile: Profile | None, grid: Grid
+) -> dict[str, Any]:
+    """What identifies a run: inputs by content hash, and the versions that ran it."""
+    import fmpy
+
+    return {
+        "vib_version": __version__,
+        "fmpy_version": getattr(fmpy, "__version__", "?"),
+        "numpy_version": np.__version__,
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "manifest": str(arch.path),
+        "manifest_digest": arch.digest(),
+        "manifest_files": {str(p): _file_sha(p) for p in arch.files},
+        "fmus": {
+            name: {"file": str(i.path), "sha256": i.sha256, "fmi_version": i.fmi_version}
+            for name, i in infos.items()
+        },
+        "profile": None if profile is None else {"file": str(profile.path), "sha256": profile.sha256},
+        "grid": {"start": grid.start, "stop": grid.stop, "step": grid.step, "n_steps": grid.n_steps},
+    }
+
+
+def run_summary(result: RunResult) -> dict[str, Any]:
+    """The ``summary.json`` content of a run: criteria, fuel, loop statistics, provenance."""
+    from vib.criteria import criteria_summary
+
+    arch = result.architecture
+    probes = {
+        name: (result.signal(p.signal), p.domain, p.window) for name, p in arch.probes.items()
+    }
+    fuel = None
+    if arch.fuel:
+        fuel = np.sum([result.signal(f) for f in arch.fuel], axis=0)
+    baseline = None
+    if arch.baseline_fuel:
+        baseline = np.sum([result.signal(f) for f in arch.baseline_fuel], axis=0)
+    summary: dict[str, Any] = {
+        "architecture": arch.name,
+        "description": arch.description,
+        "probes": {
+            name: {"signal": p.signal, "domain": p.domain, "window": p.window}
+            for name, p in arch.probes.items()
+        },
+        "fuel_signals": list(arch.fuel),
+        "baseline_fuel_signals": list(arch.baseline_fuel),
+    }
+    summary.update(criteria_summary(result.time, probes, fuel, baseline_fuel_flow=baseline))
+    summary["loops"] = {
+        name: {
+            "max_iterations": int(result.loop_iterations[:, j].max(initial=0)),
+            "mean_iterations": float(result.loop_iterations[:, j].mean()) if len(result.time) else 0.0,
+            "max_residual": float(result.loop_residuals[:, j].max(initial=0.0)),
+        }
+        for j, name in enumerate(result.loop_names)
+    }
+    summary["nodes"] = {
+        name: {"max_residual": float(result.node_residuals[:, j].max(initial=0.0))}
+        for j, name in enumerate(result.node_names)
+    }
+    summary["run"] = {
+        "steps": result.n_steps,
+        "recorded_points": len(result.time),
+        "wall_time_s": result.wall_time,
+    }
+    summary["provenance"] = dict(result.provenance)
+    return summary
+
+
+def recompute_criteria(run: SavedRun, window: float | None = None) -> dict[str, Any]:
+    """Criteria of a saved run from its time series and the probes in its summary.
+
+    ``window`` replaces every probe's window T [s].
+    """
+    from vib.criteria import criteria_summary
+    from vib.errors import VibError
+
+    old = dict(run.summary)
+    probes_meta = old.get("probes")
+    if not isinstance(probes_meta, dict):
+        msg = f"{run.path / 'summary.json'}: has no 'probes' section; was it written by vib run?"
+        raise VibError(msg)
+    frame = run.frame
+    time = frame.index.to_numpy(dtype=np.float64)
+
+    def column(name: str) -> Any:
+        if name not in frame.columns:
+            msg = f"{run.path / 'timeseries.parquet'}: no column {name!r}"
+            raise VibError(msg)
+        return frame[name].to_numpy(dtype=np.float64)
+
+    probes = {
+        name: (column(p["signal"]), p["domain"], window if window is not None else p["window"])
+        for name, p in probes_meta.items()
+    }
+    fuel_cols = old.get("fuel_signals") or []
+    base_cols = old.get("baseline_fuel_signals") or []
+    fuel = np.sum([column(c) for c in fuel_cols], axis=0) if fuel_cols else None
+    base = np.sum([column(c) for c in base_cols], axis=0) if base_cols else None
+    new = criteria_summary(time, probes, fuel, baseline_fuel_flow=base)
+    old.update(new)
+    return old
+
+
+def run_to_folder(
+    manifest: Architecture | str | Path,
+    out_dir: str | Path,
+    *,
+    profile: Profile | str | Path | None = None,
+    force: bool = False,
+    **kwargs: Any,
+) -> tuple[RunResult, dict[str, Any]]:
+    """Simulate and write ``timeseries.parquet`` + ``summary.json`` (``vib run``)."""
+    out = Path(out_dir)
+    if not force and ((out / "summary.json").exists() or (out / "timeseries.parquet").exists()):
+        # refuse before spending the simulation time
+        write_run_guard(out)
+    result = simulate(manifest, profile, **kwargs)
+    summary = run_summary(result)
+    write_run(result, out, summary, force=force)
+    return result, summary
+
+
+def write_run_guard(out: Path) -> None:
+    """Raise the 'already holds a run' error of :func:`write_run`."""
+    from vib.errors import VibError
+
+    msg = f"{out}: already holds a run; use --force to overwrite it"
+    raise VibError(msg)
