@@ -1,0 +1,42 @@
+# The direct counterpart of seed_example.yaml (seed §3 Fig. 4/5): the same chain, but the
+# actuator is the direct EMADirect model whose position controller tracks the measured
+# angle; its tracking error is what the inverse model avoids. Same window T = 2 s.
+name: seed_example_direct
+description: Engine -> DC generator -> direct EMA with position controller (seed Fig. 4/5), T = 2 s
+profile: ../profiles/seed_example
+grid: {step: 0.01}                 # 100 Hz, the profile's sampling rate
+solver: {tolerance: 1.0e-12, max_iterations: 30}
+components:
+  engine:
+    fmu: Engine
+    role: engine
+    unconnected: [mdot_bleed]      # no bleed in this example: stays at its start value 0
+  generator:
+    fmu: Generator
+    role: generator
+  ema:
+    fmu: EMADirect
+    role: actuator
+nodes:
+  dc_bus:
+    domain: electric
+    description: 270 V DC bus; the generator supplies the sum of the consumer currents
+    inputs: [ema.I_bus]
+connections:
+  - engine.omega_out -> generator.omega    # generator on the accessory pad (ratio 1)
+  - generator.P_shaft -> engine.P_shaft    # the shaft offtake the engine sees
+  - dc_bus -> generator.I_load             # algebraic loop: droop voltage <-> EMA current
+  - generator.V_bus -> ema.V_bus
+inputs:
+  - {channel: aileron_angle, to: ema.phi_demand}   # the controller tracks the measured angle
+  - {channel: aileron_moment, to: ema.tau_load}
+  - {channel: spool_speed, to: engine.omega_spool}
+  - {channel: fuel_flow_base, to: engine.mdot_fuel_base}
+probes:
+  engine_shaft:
+    signal: generator.P_shaft
+    domain: mechanical
+    window: 2.0
+    description: mechanical power at the engine shaft (seed Fig. 10 "Criteria" block)
+fuel: [engine.mdot_fuel_delta]
+baseline_fuel: [engine.mdot_fuel_base]
