@@ -38,7 +38,7 @@ are summed with ``cumsum`` inside blocks of 256 pieces and the block totals are 
 an error-free (TwoSum) prefix scan, so E(t) - E(t - T) is formed from exact differences of the
 hi parts, the lo parts and the local in-piece integrals. The error of a window integral is
 then a few ulps of the window integral plus at most about 256 ulps of the block partial sums
-it touches, independent of the run length (``tests/test_criteria.py`` checks 1e-12 relative
+it touches, independent of the run length (``tests/test_criteria.py`` checks 1e-13 relative
 on an 8 h run against the closed form).
 
 ``summary.json`` schema (produced by :func:`criteria_summary`; every number a JSON float):
@@ -332,15 +332,6 @@ def _build(time: FloatArray, values: FloatArray, interpolation: str) -> _Interpo
 
 def _gather(coef: tuple[FloatArray, ...], idx: IntArray | None) -> tuple[FloatArray, ...]:
     return coef if idx is None else tuple(c[idx] for c in coef)
-
-
-def _poly_values(coef: tuple[FloatArray, ...], idx: IntArray | None, x: FloatArray) -> FloatArray:
-    """P on pieces idx at local coordinates x (Horner)."""
-    cs = _gather(coef, idx)
-    out = cs[0] * x
-    for c in cs[1:-1]:
-        out = (out + c) * x
-    return out + cs[-1]
 
 
 def _antiderivative_values(
