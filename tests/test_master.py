@@ -294,3 +294,33 @@ def test_failing_step_is_a_vib_error(tmp_path) -> None:
     text = "name: n\ngrid: {start: 0, stop: 1, step: 0.1}\ncomponents:\n  a: {fmu: x}\n"
     with pytest.raises(FMUCallError, match=r"a at t=0.200000 s: doStep returned Error; diverged"):
         run(tmp_path, text, {"a": spec})
+
+
+def test_tracker_names_the_component_being_called_and_the_time(tmp_path) -> None:
+    # an isolated child reports a crash "near t=..." in "instance" from these two fields
+    seen: list[tuple[int, float]] = []
+
+    class Tracker:
+        def __init__(self) -> None:
+            self.time = math.nan
+            self._instance = -1
+
+        @property
+        def instance(self) -> int:
+            return self._instance
+
+        @instance.setter
+        def instance(self, value: int) -> None:
+            self._instance = value
+            seen.append((value, self.time))
+
+    text = "name: t\ngrid: {start: 0, stop: 1, step: 0.5}\ncomponents:\n  a: {fmu: x, unconnected: allow}\n  b: {fmu: x}\nconnections:\n  - a.y -> b.u\n"
+    arch = load_architecture(arch_file(tmp_path, text))
+    factory = FakeFactory({"a": GAIN, "b": GAIN})
+    wired = wire(arch, factory.infos(), None)
+    tracker = Tracker()
+    simulate_wired(wired, None, make_grid(wired, None), factory=factory, tracker=tracker)
+    names = [wired.components[i].name for i, _t in seen]
+    assert set(names) == {"a", "b"}
+    assert tracker.time == 1.0
+    assert (0, 0.5) in seen and (1, 0.5) in seen

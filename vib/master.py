@@ -160,6 +160,7 @@ class _Runner:
         self.iterations = np.zeros(len(wired.loops), dtype=np.int64)
         self.residuals = np.zeros(len(wired.loops))
         self.time = 0.0
+        self.tracker: Any = None
         # start guesses of tear variables: the start values of the torn inputs
         for st in self.loop_states:
             st.x = np.array([self._start_value(int(s)) for s in st.loop.tear])
@@ -180,8 +181,11 @@ class _Runner:
 
     def run_ops(self, ops: Sequence[Any]) -> None:
         values = self.values
+        tracker = self.tracker
         for op in ops:
             if isinstance(op, Exchange):
+                if tracker is not None:
+                    tracker.instance = op.component
                 port = self.ports[id(op)]
                 if len(op.set_slots):
                     port.set(values[op.set_slots])
@@ -314,6 +318,7 @@ def simulate_wired(
     factory: ComponentFactory | None = None,
     decimation: int | None = None,
     progress: Callable[[float], None] | None = None,
+    tracker: Any = None,
 ) -> RunResult:
     """Run the co-simulation of a wired system on a grid.
 
@@ -332,6 +337,10 @@ def simulate_wired(
         point is always recorded.
     progress
         Called with the simulated time now and then.
+    tracker
+        Optional object whose ``instance`` attribute is set to the component index before
+        every FMU call and ``time`` to t_k at every communication point (for crash reports
+        from an isolated child process).
 
     Raises
     ------
@@ -372,6 +381,7 @@ def simulate_wired(
             stack.callback(comp.close)
             components[ci] = comp
         runner = _Runner(wired, components)
+        runner.tracker = tracker
         for ci, comp in enumerate(components):
             for ex in by_comp.get(ci, []):
                 ports[id(ex)] = _make_port(comp, ex)
@@ -397,6 +407,8 @@ def simulate_wired(
 
         def communication_point(k: int, chunk: FloatArray | None, k0: int) -> None:
             runner.time = grid.start + k * grid.step
+            if tracker is not None:
+                tracker.time = runner.time
             if len(bindings):
                 assert chunk is not None
                 runner.values[bind_slots] = chunk[k - k0]
@@ -404,12 +416,16 @@ def simulate_wired(
             runner.run_ops(wired.late)
             _check_finite(wired, runner.values, runner.time)
 
-        for comp in components:
+        for ci, comp in enumerate(components):
+            if tracker is not None:
+                tracker.instance = ci
             comp.enter_initialization(grid.start, grid.stop)
         chunk = profile_chunk(0) if bindings else None
         k0 = 0
         communication_point(0, chunk, k0)
-        for comp in components:
+        for ci, comp in enumerate(components):
+            if tracker is not None:
+                tracker.instance = ci
             comp.exit_initialization()
         r = 0
         next_progress = _time.perf_counter() + 1.0
@@ -428,6 +444,8 @@ def simulate_wired(
                 break
             t = grid.start + k * grid.step
             for ci, comp in enumerate(components):
+                if tracker is not None:
+                    tracker.instance = ci
                 try:
                     comp.do_step(t, grid.step)
                 except FMUCallError:

@@ -99,6 +99,7 @@ def simulate(
     factory: ComponentFactory | None = None,
     infos: Mapping[str, ModelInfo] | None = None,
     progress: Callable[[float], None] | None = None,
+    tracker: Any = None,
 ) -> RunResult:
     """Run one architecture over a profile.
 
@@ -112,6 +113,8 @@ def simulate(
         Override the manifest grid [s].
     factory, infos
         For tests: create components and give model information without FMUs.
+    progress, tracker
+        See :func:`vib.master.simulate_wired`.
 
     Returns
     -------
@@ -123,7 +126,7 @@ def simulate(
     comps = dict(infos) if infos is not None else load_components(arch)
     wired = wire(arch, comps, prof)
     grid = make_grid(wired, prof, start, stop, step)
-    result = simulate_wired(wired, prof, grid, factory=factory, progress=progress)
+    result = simulate_wired(wired, prof, grid, factory=factory, progress=progress, tracker=tracker)
     return replace(result, provenance=provenance(arch, comps, prof, grid))
 
 
