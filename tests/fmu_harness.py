@@ -14,6 +14,7 @@ message; all log messages are kept in :attr:`Harness.log`.
 
 from __future__ import annotations
 
+import csv
 import shutil
 import tempfile
 from collections.abc import Callable
@@ -30,6 +31,12 @@ from fmpy.logging import addLoggerProxy as add_logger_proxy
 
 from vib.errors import FMUCallError
 from vib.fmu_build import build_fmu, source_root
+
+
+def reference_rows(name: str) -> list[dict[str, str]]:
+    """Rows of ``fmus/<name>/<name>_ref.csv`` (hand-derived reference points), as strings."""
+    with (source_root() / name / f"{name}_ref.csv").open(newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
 
 
 class LazyFMUs(dict[tuple[str, int], Path]):
