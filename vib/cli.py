@@ -105,6 +105,52 @@ def _cmd_criteria(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    import json
+
+    from vib.errors import StudyError
+    from vib.study import plan_study, run_study
+
+    if not args.manifests and args.space is None:
+        msg = "give one or more manifests, or --space SPACE"
+        raise StudyError(msg)
+    out = args.out
+    plan = plan_study(args.manifests, out, profiles=args.profile or (), sets=args.set or (), space=args.space)
+    if args.dry_run:
+        for run in plan:
+            print(f"{run.run_id[:12]}  {run.architecture}  x  {run.profile}")
+        print(f"{len(plan)} runs")
+        return 0
+    if (out / "comparison.csv").exists() and not args.force and not (out / "study.json").exists():
+        msg = f"{out}: holds a comparison.csv that vib did not write as a study; choose another --out or use --force"
+        raise StudyError(msg)
+    result = run_study(
+        plan, out, workers=args.workers, scheduler=args.scheduler, force=args.force,
+        timeout=args.timeout, memory_limit_mb=args.memory_limit, quiet=args.quiet or args.json,
+    )
+    failed = result.failed
+    if args.json:
+        print(json.dumps({
+            "out": str(out),
+            "runs": len(result.outcomes),
+            "failed": len(failed),
+            "skipped": sum(o.status == "skipped" for o in result.outcomes),
+            "results": [
+                {"architecture": o.run.architecture, "profile": o.run.profile, "status": o.status,
+                 "run_id": o.run.run_id, "error": o.error,
+                 "fuel_delta_kg": ((o.summary or {}).get("fuel") or {}).get("delta_kg"),
+                 "total_peak_W": ((o.summary or {}).get("total") or {}).get("peak_W")}
+                for o in result.outcomes
+            ],
+        }, indent=2))
+    elif not args.quiet:
+        print((out / "comparison.md").read_text(encoding="utf-8"), end="")
+        print(f"{len(result.outcomes)} runs, {len(failed)} failed -> {out}/comparison.csv, comparison.md")
+    for o in failed:
+        print(f"vib compare: run {o.run.architecture} x {o.run.profile} failed: {o.error}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="vib",
@@ -141,6 +187,22 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--stop", type=float, default=None, help="stop time [s]")
     p.add_argument("--step", type=float, default=None, help="communication step [s]")
     p.set_defaults(handler=_cmd_run)
+
+    p = sub.add_parser("compare", help="run and compare architectures x profiles (x parameter sets)")
+    p.add_argument("manifests", nargs="*", type=Path, help="architecture manifests")
+    p.add_argument("--space", type=Path, default=None, help="design space: every feasible combination")
+    p.add_argument("--profile", type=Path, action="append", help="profile (repeatable; default: each manifest's)")
+    p.add_argument("--set", action="append", metavar="COMP.PARAM=V[,V...]", help="parameter values (repeatable; lists are swept)")
+    p.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
+    p.add_argument("--workers", type=int, default=None, help="local runs at a time (default: cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--timeout", type=float, default=None, help="wall-clock limit per run [s]")
+    p.add_argument("--memory-limit", type=int, default=None, metavar="MB", help="memory limit per run [MB]")
+    p.add_argument("--force", action="store_true", help="rerun runs that are already complete")
+    p.add_argument("--dry-run", action="store_true", help="list the planned runs and stop")
+    p.add_argument("--quiet", action="store_true", help="no progress and no table")
+    p.add_argument("--json", action="store_true", help="print a machine-readable summary")
+    p.set_defaults(handler=_cmd_compare)
 
     p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
     p.add_argument("run_dir", type=Path)

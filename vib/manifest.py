@@ -173,6 +173,11 @@ class ProbeDecl(BaseModel):
     signal: str
     domain: Domain
     window: float = Field(gt=0, description="moving-average window T [s]")
+    total: bool = Field(
+        True,
+        description="counts in the total non-propulsive power; false for probes that are part "
+        "of another probe's power (e.g. a bus behind a generator whose shaft is probed)",
+    )
     description: str = ""
 
 
@@ -460,13 +465,16 @@ def _is_path(fmu: str) -> bool:
     return fmu.lower().endswith(".fmu") or "/" in fmu or "\\" in fmu
 
 
-def load_architecture(path: str | Path) -> Architecture:
+def load_architecture(path: str | Path, *, substitutions: Mapping[str, str] | None = None) -> Architecture:
     """Read, validate and flatten an architecture manifest.
 
     Parameters
     ----------
     path
         The manifest YAML file.
+    substitutions
+        ``{slot: file}``: a system whose ``file`` is ``"{slot}"`` includes that file instead
+        (how a design space fills the slots of its template manifest).
 
     Returns
     -------
@@ -481,6 +489,8 @@ def load_architecture(path: str | Path) -> Architecture:
     """
     path = Path(path)
     data, lines = _read_yaml(path)
+    if substitutions:
+        data = _substitute(data, substitutions, path, lines)
     model = _validate(_ManifestFile, data, path, lines)
     flat = _Flat()
     for key, line in lines.items():
@@ -514,6 +524,32 @@ def load_architecture(path: str | Path) -> Architecture:
     if flat.problems:
         raise ManifestError(flat.problems)
     return arch
+
+
+def _substitute(
+    data: Any, substitutions: Mapping[str, str], path: Path, lines: Mapping[tuple[Any, ...], int]
+) -> Any:
+    """Fill ``file: "{slot}"`` placeholders of the top-level systems."""
+    if not isinstance(data, dict) or not isinstance(data.get("systems"), dict):
+        return data
+    systems = {}
+    problems = []
+    for name, inst in data["systems"].items():
+        if isinstance(inst, dict) and isinstance(inst.get("file"), str):
+            text = inst["file"]
+            if text.startswith("{") and text.endswith("}"):
+                slot = text[1:-1]
+                if slot not in substitutions:
+                    problems.append(Problem(
+                        f"no variant given for slot '{slot}'" + _suggest(slot, substitutions),
+                        path=str(path), line=lines.get(("systems", name, "file")), loc=f"systems.{name}.file",
+                    ))
+                else:
+                    inst = {**inst, "file": substitutions[slot]}
+        systems[name] = inst
+    if problems:
+        raise ManifestError(problems)
+    return {**data, "systems": systems}
 
 
 def _flatten(

@@ -161,6 +161,21 @@ def provenance(
     }
 
 
+def _total(time: Any, probes: Mapping[str, tuple[Any, str, float]]) -> dict[str, Any] | None:
+    """Criteria of the summed power of the probes that count in the total."""
+    from vib.criteria import power_criteria
+
+    if not probes:
+        return None
+    summed = np.sum([p for p, _d, _w in probes.values()], axis=0)
+    c = power_criteria(time, summed, min(w for _p, _d, w in probes.values()))
+    d = c.as_dict()
+    return {
+        "energy_J": d["energy_J"], "average_W": d["average_W"], "peak_W": d["peak_W"],
+        "peak_time_s": d["peak_time_s"], "window_s": d["window_s"], "probes": list(probes),
+    }
+
+
 def run_summary(result: RunResult) -> dict[str, Any]:
     """The ``summary.json`` content of a run: criteria, fuel, loop statistics, provenance."""
     from vib.criteria import criteria_summary
@@ -179,13 +194,14 @@ def run_summary(result: RunResult) -> dict[str, Any]:
         "architecture": arch.name,
         "description": arch.description,
         "probes": {
-            name: {"signal": p.signal, "domain": p.domain, "window": p.window}
+            name: {"signal": p.signal, "domain": p.domain, "window": p.window, "total": p.total}
             for name, p in arch.probes.items()
         },
         "fuel_signals": list(arch.fuel),
         "baseline_fuel_signals": list(arch.baseline_fuel),
     }
     summary.update(criteria_summary(result.time, probes, fuel, baseline_fuel_flow=baseline))
+    summary["total"] = _total(result.time, {n: p for n, p in probes.items() if arch.probes[n].total})
     summary["loops"] = {
         name: {
             "max_iterations": int(result.loop_iterations[:, j].max(initial=0)),
@@ -233,11 +249,13 @@ def recompute_criteria(run: SavedRun, window: float | None = None) -> dict[str, 
         name: (column(p["signal"]), p["domain"], window if window is not None else p["window"])
         for name, p in probes_meta.items()
     }
+    counted = {n: probes[n] for n, p in probes_meta.items() if p.get("total", True)}
     fuel_cols = old.get("fuel_signals") or []
     base_cols = old.get("baseline_fuel_signals") or []
     fuel = np.sum([column(c) for c in fuel_cols], axis=0) if fuel_cols else None
     base = np.sum([column(c) for c in base_cols], axis=0) if base_cols else None
     new = criteria_summary(time, probes, fuel, baseline_fuel_flow=base)
+    new["total"] = _total(time, counted)
     old.update(new)
     return old
 

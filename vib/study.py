@@ -1,0 +1,651 @@
+"""Stage 7: many runs -> a comparison table.
+
+A study is the matrix architectures x profiles x parameter sets, or every feasible
+combination of a design space (variants per system slot, with constraints: the seed's "all
+sensible combinations of feasible system architectures"). Each run is executed in its own
+child process (FMUs are native code: a crashing FMU must not take the study down), on a
+local pool of supervising threads (one child per worker at a time), or on a Dask distributed
+cluster given its scheduler address (Dask is imported only then).
+
+Results are content-addressed: a run's id hashes the manifest after includes and parameter
+overrides, the SHA-256 of every FMU, the profile's hash, the grid and the vib version. A run
+folder whose ``summary.json`` carries that id is complete and skipped on a rerun, so an
+interrupted study resumes where it stopped. Every summary carries the provenance.
+
+Output folder::
+
+    DIR/comparison.csv    one row per run (architecture, profile, parameters, variant slots,
+                          status, energy/average/peak per domain and total, peak per probe,
+                          fuel delta kg and %)
+    DIR/comparison.md     the same as a Markdown table, ranked by fuel delta then peak power
+    DIR/study.json        the plan and each run's status (for ``vib report``)
+    DIR/runs/<run>/       timeseries.parquet, summary.json (or error.json for a failed run)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import logging
+import math
+import multiprocessing
+import os
+import sys
+import time as _time
+import traceback
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from vib import __version__
+from vib.errors import ManifestError, Problem, StudyError, VibError
+
+__all__ = [
+    "DesignSpace",
+    "PlannedRun",
+    "RunSpec",
+    "StudyResult",
+    "load_space",
+    "plan_study",
+    "run_study",
+]
+
+_log = logging.getLogger(__name__)
+
+Scalar = float | int | bool | str
+
+
+# ---------------------------------------------------------------------------------------
+# What to run
+
+
+@dataclass(frozen=True, slots=True)
+class RunSpec:
+    """Everything a worker needs to run one simulation: paths and plain values only."""
+
+    manifest: str
+    profile: str | None = None
+    parameters: tuple[tuple[str, Scalar], ...] = ()
+    substitutions: tuple[tuple[str, str], ...] = ()
+    label: str = ""
+    variant: tuple[tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class PlannedRun:
+    """A run with its content address and folder."""
+
+    spec: RunSpec
+    run_id: str
+    folder: str
+    architecture: str
+    profile: str
+
+
+@dataclass
+class RunOutcome:
+    """What came back from one run."""
+
+    run: PlannedRun
+    status: str  # "ok" | "skipped" (already done) | "failed"
+    summary: dict[str, Any] | None = None
+    error: str | None = None
+    seconds: float = 0.0
+
+
+@dataclass
+class StudyResult:
+    """All outcomes of a study, in plan order."""
+
+    out_dir: Path
+    outcomes: list[RunOutcome] = field(default_factory=list)
+
+    @property
+    def failed(self) -> list[RunOutcome]:
+        return [o for o in self.outcomes if o.status == "failed"]
+
+
+# ---------------------------------------------------------------------------------------
+# Design spaces
+
+
+class _Constraint(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+    when: dict[str, str | list[str]] | None = Field(None, alias="if")
+    then: dict[str, str | list[str]] | None = None
+    forbid: dict[str, str | list[str]] | None = None
+    reason: str = ""
+
+
+class _SpaceFile(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+    name: str
+    description: str = ""
+    template: str = Field(description="manifest whose systems use '{slot}' as file")
+    slots: dict[str, dict[str, str]] = Field(description="slot -> {variant: system file}")
+    constraints: list[_Constraint] = Field(default_factory=list)
+
+
+@dataclass(frozen=True, slots=True)
+class DesignSpace:
+    """Variants per system slot, the template that composes them, and constraints."""
+
+    path: Path
+    name: str
+    template: Path
+    slots: Mapping[str, Mapping[str, Path]]
+    constraints: tuple[_Constraint, ...]
+
+    def combinations(self) -> Iterator[tuple[dict[str, str], str | None]]:
+        """Every combination, with the reason it is infeasible (None when feasible)."""
+        names = list(self.slots)
+        for values in itertools.product(*(list(self.slots[s]) for s in names)):
+            choice = dict(zip(names, values, strict=True))
+            yield choice, self.infeasible(choice)
+
+    def feasible(self) -> list[dict[str, str]]:
+        """The feasible combinations."""
+        return [c for c, why in self.combinations() if why is None]
+
+    def infeasible(self, choice: Mapping[str, str]) -> str | None:
+        """Why a combination violates a constraint, or None."""
+
+        def match(cond: Mapping[str, str | list[str]]) -> bool:
+            return all(choice.get(k) in ([v] if isinstance(v, str) else v) for k, v in cond.items())
+
+        for c in self.constraints:
+            if c.forbid is not None and match(c.forbid):
+                return c.reason or f"forbidden: {_fmt_choice(c.forbid)}"
+            if c.when is not None and c.then is not None and match(c.when) and not match(c.then):
+                return c.reason or f"{_fmt_choice(c.when)} requires {_fmt_choice(c.then)}"
+        return None
+
+
+def _fmt_choice(cond: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k}={'|'.join(v) if isinstance(v, list) else v}" for k, v in cond.items())
+
+
+def load_space(path: str | Path) -> DesignSpace:
+    """Read a design-space file.
+
+    Raises
+    ------
+    ManifestError
+        With file:line for schema problems, unknown slots/variants in constraints, missing
+        variant files or template.
+    """
+    from vib.manifest import _pydantic_problems, _read_yaml
+
+    path = Path(path)
+    data, lines = _read_yaml(path)
+    try:
+        model = _SpaceFile.model_validate(data)
+    except ValidationError as e:
+        raise ManifestError(_pydantic_problems(e, path, lines)) from None
+    problems = []
+    base = path.parent
+    template = (base / model.template).resolve()
+    if not template.is_file():
+        problems.append(Problem(f"template not found: {template}", str(path), lines.get(("template",)), "template"))
+    slots: dict[str, dict[str, Path]] = {}
+    for slot, variants in model.slots.items():
+        if not variants:
+            problems.append(Problem("slot has no variants", str(path), lines.get(("slots", slot)), f"slots.{slot}"))
+        slots[slot] = {}
+        for variant, file in variants.items():
+            p = (base / file).resolve()
+            if not p.is_file():
+                problems.append(Problem(f"system file not found: {p}", str(path), lines.get(("slots", slot, variant)), f"slots.{slot}.{variant}"))
+            slots[slot][variant] = p
+    for i, c in enumerate(model.constraints):
+        for part in ("when", "then", "forbid"):
+            cond = getattr(c, part)
+            for k, v in (cond or {}).items():
+                key = "if" if part == "when" else part
+                loc = f"constraints[{i}].{key}.{k}"
+                line = lines.get(("constraints", i, key, k), lines.get(("constraints", i)))
+                if k not in slots:
+                    problems.append(Problem(f"unknown slot '{k}' (slots: {', '.join(slots)})", str(path), line, loc))
+                    continue
+                for value in [v] if isinstance(v, str) else v:
+                    if value not in slots[k]:
+                        problems.append(Problem(f"unknown variant '{value}' of slot '{k}' (variants: {', '.join(slots[k])})", str(path), line, loc))
+        if (c.when is None) != (c.then is None) or (c.forbid is None) == (c.when is None):
+            problems.append(Problem("a constraint has either 'forbid:' or both 'if:' and 'then:'", str(path), lines.get(("constraints", i)), f"constraints[{i}]"))
+    if problems:
+        raise ManifestError(problems)
+    return DesignSpace(path, model.name, template, slots, tuple(model.constraints))
+
+
+# ---------------------------------------------------------------------------------------
+# Planning
+
+
+def parse_sets(items: Sequence[str]) -> list[tuple[tuple[str, Scalar], ...]]:
+    """``--set comp.param=v1,v2`` (repeatable) -> the cartesian product of parameter sets."""
+    axes: list[list[tuple[str, Scalar]]] = []
+    for item in items:
+        key, sep, values = item.partition("=")
+        if not sep or "." not in key or not values:
+            msg = f"--set {item!r}: expected component.parameter=value[,value...]"
+            raise StudyError(msg)
+        axes.append([(key.strip(), _scalar(v.strip())) for v in values.split(",")])
+    return [tuple(combo) for combo in itertools.product(*axes)] if axes else [()]
+
+
+def _scalar(text: str) -> Scalar:
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _run_id(spec: RunSpec) -> tuple[str, str, str]:
+    """Content address of a run, plus the architecture and profile names."""
+    from vib.manifest import load_architecture
+    from vib.profile import load_profile
+    from vib.simulation import load_components
+
+    arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
+    if spec.parameters:
+        arch = arch.with_parameters(dict(spec.parameters))
+    infos = load_components(arch)  # builds missing reference FMUs once, here, not in N workers
+    profile_path = spec.profile or (str(arch.profile) if arch.profile else None)
+    prof = load_profile(profile_path) if profile_path else None
+    key = {
+        "manifest": arch.digest(),
+        "fmus": {n: i.sha256 for n, i in sorted(infos.items())},
+        "profile": prof.sha256 if prof is not None else None,
+        "vib": __version__,
+    }
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
+    return digest, spec.label or arch.name, prof.name if prof is not None else "-"
+
+
+def plan_study(
+    manifests: Sequence[str | Path],
+    out_dir: str | Path,
+    *,
+    profiles: Sequence[str | Path] = (),
+    sets: Sequence[str] = (),
+    space: str | Path | None = None,
+) -> list[PlannedRun]:
+    """The runs of a study: (manifests or design-space combinations) x profiles x sets."""
+    out = Path(out_dir)
+    bases: list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]] = []
+    for m in manifests:
+        bases.append((str(Path(m)), (), "", ()))
+    if space is not None:
+        ds = load_space(space)
+        feasible = ds.feasible()
+        if not feasible:
+            msg = f"{ds.path}: no feasible combination of {', '.join(ds.slots)}"
+            raise StudyError(msg)
+        for choice in feasible:
+            subs = tuple((slot, str(ds.slots[slot][v])) for slot, v in choice.items())
+            label = " ".join(f"{s}={v}" for s, v in choice.items())
+            bases.append((str(ds.template), subs, label, tuple(choice.items())))
+    if not bases:
+        msg = "nothing to compare: give manifests or --space"
+        raise StudyError(msg)
+    profile_list: list[str | None] = [str(p) for p in profiles] or [None]
+    plan: list[PlannedRun] = []
+    seen: set[str] = set()
+    problems: list[str] = []
+    for (manifest, subs, label, variant), prof, params in itertools.product(bases, profile_list, parse_sets(sets)):
+        spec = RunSpec(manifest, prof, params, subs, label, variant)
+        try:
+            run_id, arch_name, prof_name = _run_id(spec)
+        except VibError as e:
+            problems.append(f"{label or manifest}: {e}")
+            continue
+        if run_id in seen:
+            continue
+        seen.add(run_id)
+        slug = _slug(f"{arch_name}-{prof_name}")[:60]
+        folder = out / "runs" / f"{slug}-{run_id[:12]}"
+        plan.append(PlannedRun(spec, run_id, str(folder), arch_name, prof_name))
+    if problems:
+        raise StudyError("cannot plan the study:\n  " + "\n  ".join(problems))
+    return plan
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in text).strip("_")
+
+
+# ---------------------------------------------------------------------------------------
+# Executing one run (in a worker / child process)
+
+
+def execute_run(spec: RunSpec, folder: str, run_id: str) -> dict[str, Any]:
+    """Simulate one run and write its folder; return its summary (runs in a child)."""
+    from vib.manifest import load_architecture
+    from vib.record import write_run
+    from vib.simulation import run_summary, simulate
+
+    arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
+    if spec.parameters:
+        arch = arch.with_parameters(dict(spec.parameters))
+    result = simulate(arch, spec.profile)
+    summary = run_summary(result)
+    summary["run_id"] = run_id
+    summary["label"] = spec.label or arch.name
+    summary["parameters"] = dict(spec.parameters)
+    summary["variant"] = dict(spec.variant)
+    write_run(result, Path(folder), summary, force=True)
+    return summary
+
+
+def _guarded(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None) -> dict[str, Any]:
+    """Run in a child process when possible (Dask workers may be daemonic: run in place)."""
+    if multiprocessing.current_process().daemon:
+        return execute_run(spec, folder, run_id)
+    from vib.isolation import run_isolated
+
+    return run_isolated(execute_run, spec, folder, run_id, timeout=timeout, memory_limit_mb=memory_mb)  # type: ignore[no-any-return]
+
+
+def _attempt(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None) -> tuple[str, dict[str, Any] | None, str | None]:
+    """Never raises: ('ok', summary, None) or ('failed', None, message)."""
+    try:
+        return "ok", _guarded(spec, folder, run_id, timeout, memory_mb), None
+    except VibError as e:
+        return "failed", None, str(e)
+    except Exception as e:  # a bug: keep the traceback in the log and the error file
+        _log.error("run %s failed with an internal error:\n%s", run_id[:12], traceback.format_exc())
+        return "failed", None, f"internal error: {type(e).__name__}: {e}"
+
+
+def _complete(run: PlannedRun) -> dict[str, Any] | None:
+    p = Path(run.folder) / "summary.json"
+    if not p.is_file() or not (Path(run.folder) / "timeseries.parquet").is_file():
+        return None
+    try:
+        summary = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return None
+    return summary if summary.get("run_id") == run.run_id else None
+
+
+# ---------------------------------------------------------------------------------------
+# The study
+
+
+class _Progress:
+    """A progress bar on a terminal, log lines otherwise, nothing when quiet."""
+
+    def __init__(self, total: int, quiet: bool) -> None:
+        self.total = total
+        self.done = 0
+        self.failed = 0
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.t0 = _time.perf_counter()
+
+    def update(self, outcome: RunOutcome) -> None:
+        self.done += 1
+        self.failed += outcome.status == "failed"
+        if self.quiet:
+            return
+        what = f"{outcome.run.architecture} x {outcome.run.profile}"
+        if self.tty:
+            width = 30
+            filled = int(width * self.done / max(self.total, 1))
+            bar = "#" * filled + "." * (width - filled)
+            sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), "
+                             f"{_time.perf_counter() - self.t0:.0f} s  last: {what[:40]:<40}")
+            if self.done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+        else:
+            _log.info("run %d/%d %s: %s%s", self.done, self.total, outcome.status, what,
+                      f" ({outcome.seconds:.1f} s)" if outcome.status == "ok" else
+                      (f": {outcome.error}" if outcome.error else ""))
+
+
+def run_study(
+    plan: Sequence[PlannedRun],
+    out_dir: str | Path,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    force: bool = False,
+    timeout: float | None = None,
+    memory_limit_mb: int | None = None,
+    quiet: bool = False,
+    on_outcome: Callable[[RunOutcome], None] | None = None,
+) -> StudyResult:
+    """Execute a planned study and write the comparison.
+
+    Parameters
+    ----------
+    workers
+        Local runs at a time (default: one per core).
+    scheduler
+        Address of a Dask distributed scheduler (``tcp://host:port``); needs the ``dask``
+        extra. Workers must see the same file system paths.
+    force
+        Rerun runs that are already complete.
+    timeout, memory_limit_mb
+        Per-run wall-clock and memory limits (local runs in a child process).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result = StudyResult(out)
+    outcomes: dict[str, RunOutcome] = {}
+    todo: list[PlannedRun] = []
+    progress = _Progress(len(plan), quiet)
+    for run in plan:
+        done = None if force else _complete(run)
+        if done is not None:
+            outcomes[run.run_id] = RunOutcome(run, "skipped", done)
+            progress.update(outcomes[run.run_id])
+        else:
+            todo.append(run)
+
+    def finish(run: PlannedRun, status: str, summary: dict[str, Any] | None, error: str | None, seconds: float) -> None:
+        outcome = RunOutcome(run, status, summary, error, seconds)
+        outcomes[run.run_id] = outcome
+        folder = Path(run.folder)
+        if status == "failed":
+            from vib.record import atomic_write_bytes
+
+            atomic_write_bytes(folder / "error.json", json.dumps({"run_id": run.run_id, "error": error}, indent=2).encode())
+        else:
+            (folder / "error.json").unlink(missing_ok=True)
+        progress.update(outcome)
+        if on_outcome is not None:
+            on_outcome(outcome)
+        _write_state(out, plan, outcomes)
+
+    if todo and scheduler:
+        _run_dask(todo, scheduler, timeout, memory_limit_mb, finish)
+    elif todo:
+        n = workers or os.cpu_count() or 1
+        with ThreadPoolExecutor(max_workers=n, thread_name_prefix="vib-run") as pool:
+            pending: dict[Future[tuple[str, dict[str, Any] | None, str | None]], tuple[PlannedRun, float]] = {}
+            for run in todo:
+                fut = pool.submit(_attempt, run.spec, run.folder, run.run_id, timeout, memory_limit_mb)
+                pending[fut] = (run, _time.perf_counter())
+            while pending:
+                ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in ready:
+                    run, t0 = pending.pop(fut)
+                    status, summary, error = fut.result()
+                    finish(run, status, summary, error, _time.perf_counter() - t0)
+    result.outcomes = [outcomes[r.run_id] for r in plan]
+    write_comparison(result)
+    return result
+
+
+def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | None, memory_mb: int | None,
+              finish: Callable[..., None]) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError as e:
+        msg = "--scheduler needs Dask: pip install 'vib[dask]'"
+        raise StudyError(msg) from e
+    try:
+        client = Client(scheduler, timeout=30)
+    except (OSError, TimeoutError) as e:
+        msg = f"cannot connect to the Dask scheduler at {scheduler}: {e}"
+        raise StudyError(msg) from e
+    try:
+        t0: dict[str, float] = {}
+        runs: dict[str, PlannedRun] = {}
+        futs = []
+        for run in todo:
+            fut = client.submit(_attempt, run.spec, run.folder, run.run_id, timeout, memory_mb,
+                                pure=False, key=f"vib-run-{run.run_id[:16]}")
+            futs.append(fut)
+            runs[fut.key] = run
+            t0[fut.key] = _time.perf_counter()
+        for fut in as_completed(futs):
+            run = runs[fut.key]
+            try:
+                status, summary, error = fut.result()
+            except Exception as e:  # the worker died (KilledWorker) or the task was lost
+                status, summary, error = "failed", None, f"Dask worker failed: {type(e).__name__}: {e}"
+            finish(run, status, summary, error, _time.perf_counter() - t0[fut.key])
+    finally:
+        client.close()
+
+
+def _write_state(out: Path, plan: Sequence[PlannedRun], outcomes: Mapping[str, RunOutcome]) -> None:
+    from vib.record import atomic_write_bytes
+
+    state = {
+        "vib_version": __version__,
+        "runs": [
+            {
+                "run_id": r.run_id,
+                "folder": os.path.relpath(r.folder, out),
+                "architecture": r.architecture,
+                "profile": r.profile,
+                "spec": asdict(r.spec),
+                "status": outcomes[r.run_id].status if r.run_id in outcomes else "pending",
+                "error": outcomes[r.run_id].error if r.run_id in outcomes else None,
+            }
+            for r in plan
+        ],
+    }
+    atomic_write_bytes(out / "study.json", (json.dumps(state, indent=2) + "\n").encode())
+
+
+# ---------------------------------------------------------------------------------------
+# The comparison table
+
+
+DOMAIN_ORDER = ("electric", "mechanical", "hydraulic", "pneumatic")
+
+
+def comparison_rows(result: StudyResult) -> list[dict[str, Any]]:
+    """One flat row per run (values in SI: J, W, kg)."""
+    rows = []
+    for o in result.outcomes:
+        run = o.run
+        row: dict[str, Any] = {
+            "architecture": run.architecture,
+            "profile": run.profile,
+            "parameters": " ".join(f"{k}={v}" for k, v in run.spec.parameters),
+            **{f"slot:{k}": v for k, v in run.spec.variant},
+            "status": "ok" if o.status in ("ok", "skipped") else "failed",
+            "error": o.error or "",
+        }
+        s = o.summary or {}
+        for domain in DOMAIN_ORDER:
+            d = (s.get("domains") or {}).get(domain)
+            if d is not None:
+                row[f"{domain}_energy_J"] = d["energy_J"]
+                row[f"{domain}_average_W"] = d["average_W"]
+                row[f"{domain}_peak_W"] = d["peak_W"]
+        total = s.get("total")
+        if total:
+            row["total_energy_J"] = total["energy_J"]
+            row["total_average_W"] = total["average_W"]
+            row["total_peak_W"] = total["peak_W"]
+        for name, c in (s.get("criteria") or {}).items():
+            row[f"peak:{name}_W"] = c["peak_W"]
+        fuel = s.get("fuel")
+        if fuel:
+            row["fuel_delta_kg"] = fuel["delta_kg"]
+            row["fuel_delta_percent"] = fuel.get("delta_percent")
+        row["run_id"] = run.run_id[:12]
+        row["folder"] = os.path.relpath(run.folder, result.out_dir)
+        rows.append(row)
+    return rows
+
+
+def _rank_key(row: Mapping[str, Any]) -> tuple[float, float, float]:
+    failed = row.get("status") != "ok"
+    fuel = row.get("fuel_delta_kg")
+    peak = row.get("total_peak_W")
+    return (
+        1.0 if failed else 0.0,
+        math.inf if fuel is None else float(fuel),
+        math.inf if peak is None else float(peak),
+    )
+
+
+def write_comparison(result: StudyResult) -> tuple[Path, Path]:
+    """Write comparison.csv (plan order) and comparison.md (ranked)."""
+    import pandas as pd
+
+    from vib.record import atomic_write_bytes
+
+    rows = comparison_rows(result)
+    df = pd.DataFrame(rows)
+    csv = result.out_dir / "comparison.csv"
+    atomic_write_bytes(csv, df.to_csv(index=False, float_format="%.10g").encode())
+    md = result.out_dir / "comparison.md"
+    atomic_write_bytes(md, markdown_table(rows).encode())
+    return csv, md
+
+
+def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Ranked table in engineering units (kWh, kW, kg)."""
+    ranked = sorted(rows, key=_rank_key)
+    slot_cols = sorted({k for r in rows for k in r if k.startswith("slot:")})
+    domains = [d for d in DOMAIN_ORDER if any(f"{d}_energy_J" in r for r in rows)]
+    probe_cols = sorted({k for r in rows for k in r if k.startswith("peak:")})
+    head = ["rank", "architecture", "profile"]
+    if any(r.get("parameters") for r in rows):
+        head.append("parameters")
+    head += [c.removeprefix("slot:") for c in slot_cols]
+    for d in domains:
+        head += [f"{d} E [kWh]", f"{d} avg [kW]", f"{d} peak [kW]"]
+    head += ["total avg [kW]", "total peak [kW]", "fuel Δ [kg]", "fuel Δ [%]"]
+    head += [f"peak {c[5:-2]} [kW]" for c in probe_cols]
+    head.append("status")
+
+    def num(v: Any, scale: float, fmt: str) -> str:
+        return "" if v is None or (isinstance(v, float) and math.isnan(v)) else format(float(v) * scale, fmt)
+
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    for i, r in enumerate(ranked, 1):
+        cells = [str(i) if r.get("status") == "ok" else "-", str(r["architecture"]), str(r["profile"])]
+        if "parameters" in head:
+            cells.append(str(r.get("parameters", "")))
+        cells += [str(r.get(c, "")) for c in slot_cols]
+        for d in domains:
+            cells += [num(r.get(f"{d}_energy_J"), 1 / 3.6e6, ".2f"), num(r.get(f"{d}_average_W"), 1e-3, ".2f"),
+                      num(r.get(f"{d}_peak_W"), 1e-3, ".2f")]
+        cells += [num(r.get("total_average_W"), 1e-3, ".2f"), num(r.get("total_peak_W"), 1e-3, ".2f"),
+                  num(r.get("fuel_delta_kg"), 1.0, ".2f"), num(r.get("fuel_delta_percent"), 1.0, ".3f")]
+        cells += [num(r.get(c), 1e-3, ".2f") for c in probe_cols]
+        cells.append("ok" if r.get("status") == "ok" else f"failed: {str(r.get('error', ''))[:120]}")
+        lines.append("| " + " | ".join(c.replace("|", "/").replace("\n", " ") for c in cells) + " |")
+    return "\n".join(lines) + "\n"
