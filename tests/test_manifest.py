@@ -215,3 +215,48 @@ def test_file_level_errors(tmp_files, text: str, message: str) -> None:
 def test_missing_file() -> None:
     with pytest.raises(ManifestError, match=r"nope.yaml: file not found"):
         load_architecture("nope.yaml")
+
+
+TEMPLATE = """\
+name: aircraft
+grid: {start: 0, stop: 1, step: 0.5}
+systems:
+  gen: {file: "{generation}"}
+components:
+  ema: {fmu: EMA}
+connections:
+  - gen.V -> ema.V_bus
+  - ema.I_bus -> gen.loads
+"""
+
+
+def test_point_manifest_fills_template_slots(tmp_files) -> None:
+    root = tmp_files({
+        "systems/epgs.yaml": EPGS,
+        "systems/epgs_hv.yaml": EPGS.replace("V_ref: 270.0", "V_ref: 540.0"),
+        "aircraft.yaml": TEMPLATE,
+        "points/hv.yaml": "name: hv\ntemplate: ../aircraft.yaml\nvariants: {generation: ../systems/epgs_hv.yaml}\nparameters: {ema.N: 900.0}\n",
+    })
+    arch = load_architecture(root / "points/hv.yaml")
+    assert arch.name == "hv"
+    assert arch.components["gen/gen"].parameters["V_ref"] == 540.0
+    assert arch.components["ema"].parameters == {"N": 900.0}
+    assert arch.files[0] == root / "points/hv.yaml"
+    # the same template, filled with the other variant, is another architecture
+    other = load_architecture(root / "aircraft.yaml", substitutions={"generation": str(root / "systems/epgs.yaml")})
+    assert other.components["gen/gen"].parameters["V_ref"] == 270.0
+    assert other.digest() != arch.digest()
+
+
+def test_slot_errors(tmp_files) -> None:
+    root = tmp_files({"systems/epgs.yaml": EPGS, "aircraft.yaml": TEMPLATE})
+    with pytest.raises(ManifestError, match=r"aircraft.yaml:4: systems.gen.file: no variant given for slot 'generation'"):
+        load_architecture(root / "aircraft.yaml", substitutions={"ecs": "x.yaml"})
+    with pytest.raises(ManifestError, match=r"variant given for slot 'ecs', but the template has no such slot \(slots: generation\)"):
+        load_architecture(root / "aircraft.yaml", substitutions={"generation": str(root / "systems/epgs.yaml"), "ecs": "x"})
+
+
+def test_a_node_without_inputs_sums_to_zero(tmp_files) -> None:
+    # a system variant may expose a port it does not use (e.g. no current drawn from a bus)
+    root = tmp_files({"a.yaml": "name: z\ngrid: {start: 0, stop: 1, step: 0.5}\nnodes:\n  none: {domain: electric}\n"})
+    assert load_architecture(root / "a.yaml").nodes["none"].inputs == ()

@@ -216,6 +216,19 @@ class _ManifestFile(_Body):
     record: Record = Field(default_factory=Record)  # type: ignore[arg-type]
 
 
+class _PointFile(BaseModel):
+    """A manifest that fills the slots of a template manifest (a point of a design space)."""
+
+    model_config = _FROZEN
+    name: str
+    description: str = ""
+    template: str = Field(description="manifest whose systems use '{slot}' as file")
+    variants: dict[str, str] = Field(description="slot -> system file (relative to this file)")
+    parameters: dict[str, Scalar] = Field(
+        default_factory=dict, description="'component.parameter' overrides"
+    )
+
+
 class _SystemFile(_Body):
     system: str
     description: str = ""
@@ -489,6 +502,8 @@ def load_architecture(path: str | Path, *, substitutions: Mapping[str, str] | No
     """
     path = Path(path)
     data, lines = _read_yaml(path)
+    if isinstance(data, dict) and "template" in data:
+        return _load_point(path, data, lines)
     if substitutions:
         data = _substitute(data, substitutions, path, lines)
     model = _validate(_ManifestFile, data, path, lines)
@@ -526,6 +541,20 @@ def load_architecture(path: str | Path, *, substitutions: Mapping[str, str] | No
     return arch
 
 
+def _load_point(path: Path, data: dict[str, Any], lines: Mapping[tuple[Any, ...], int]) -> Architecture:
+    point = _validate(_PointFile, data, path, lines)  # type: ignore[arg-type]
+    template = (path.parent / point.template).resolve()
+    if template == path.resolve():
+        raise ManifestError([Problem("a manifest cannot be its own template", str(path), lines.get(("template",)), "template")])
+    subs = {slot: str((path.parent / f).resolve()) for slot, f in point.variants.items()}
+    if not template.is_file():
+        raise ManifestError([Problem(f"template not found: {template}", str(path), lines.get(("template",)), "template")])
+    base = load_architecture(template, substitutions=subs)
+    arch = _replace(base, name=point.name, description=point.description or base.description,
+                    files=(path, *base.files))
+    return arch.with_parameters(point.parameters) if point.parameters else arch
+
+
 def _substitute(
     data: Any, substitutions: Mapping[str, str], path: Path, lines: Mapping[tuple[Any, ...], int]
 ) -> Any:
@@ -534,6 +563,18 @@ def _substitute(
         return data
     systems = {}
     problems = []
+    slots = {
+        inst["file"][1:-1]
+        for inst in data["systems"].values()
+        if isinstance(inst, dict) and isinstance(inst.get("file"), str)
+        and inst["file"].startswith("{") and inst["file"].endswith("}")
+    }
+    for extra in sorted(set(substitutions) - slots):
+        problems.append(Problem(
+            f"variant given for slot '{extra}', but the template has no such slot"
+            + (f" (slots: {', '.join(sorted(slots))})" if slots else " (it has no slots)"),
+            path=str(path), line=lines.get(("systems",)), loc="systems",
+        ))
     for name, inst in data["systems"].items():
         if isinstance(inst, dict) and isinstance(inst.get("file"), str):
             text = inst["file"]
@@ -765,8 +806,6 @@ def _check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
             problems.append(arch.problem(loc, f"unknown component {inst!r}" + _suggest(inst, comps)))
 
     for name, node in nodes.items():
-        if not node.inputs:
-            problems.append(arch.problem(f"nodes.{name}", "node has no inputs"))
         for i, ni in enumerate(node.inputs):
             check_source(ni.source, f"nodes.{name}.inputs[{i}]")
     for i, conn in enumerate(arch.connections):
