@@ -33,6 +33,16 @@ from vib.errors import FMUCallError
 from vib.fmu_build import build_fmu, source_root
 
 
+FMUs = dict[tuple[str, int], Path]
+"""Type of the ``built_fmus`` fixture: ``{(component name, FMI version): .fmu path}``."""
+
+
+def instantiate(path: Path, parameters: dict[str, float] | None = None) -> None:
+    """Instantiate, set the parameters, initialize, terminate and free (for error tests)."""
+    with Harness(path, parameters=parameters):
+        pass
+
+
 def reference_rows(name: str) -> list[dict[str, str]]:
     """Rows of ``fmus/<name>/<name>_ref.csv`` (hand-derived reference points), as strings."""
     with (source_root() / name / f"{name}_ref.csv").open(newline="", encoding="utf-8") as f:

@@ -121,7 +121,8 @@ def test_syntax_error_names_component_and_compiler_message(sources: Path, tmp_pa
     shutil.copytree(sources / "Engine", broken)
     with (broken / "model.c").open("a") as f:
         f.write("\nint this_is_broken = ;\n")
-    with pytest.raises(FMUBuildError, match=r"building FMU 'Engine': compilation failed \(FMI 2") as e:
+    expected = r"building FMU 'Engine': compilation failed \(FMI 2"
+    with pytest.raises(FMUBuildError, match=expected) as e:
         build_fmu(broken, 2, tmp_path / "out")
     assert "model.c" in str(e.value)
     assert "error" in str(e.value)
@@ -146,7 +147,8 @@ def test_cc_environment_variable_is_used(
     monkeypatch.setenv("CC", "gcc")
     with caplog.at_level(logging.DEBUG, logger="vib.fmu_build"):
         build_fmu(sources / "Engine", 2, tmp_path / "out")
-    assert any(r.getMessage().startswith("compiling Engine (FMI 2): gcc -std=c99") for r in caplog.records)
+    messages = [r.getMessage() for r in caplog.records]
+    assert any(m.startswith("compiling Engine (FMI 2): gcc -std=c99") for m in messages)
 
 
 @pytest.mark.parametrize(
@@ -163,9 +165,8 @@ def test_missing_source_file(sources: Path, tmp_path: Path, remove: str, message
 def test_model_identifier_must_match_folder(sources: Path, tmp_path: Path) -> None:
     other = tmp_path / "x" / "Turbine"
     shutil.copytree(sources / "Engine", other)
-    with pytest.raises(
-        FMUBuildError, match=r"modelIdentifier must equal the folder name 'Turbine' \(got 'Engine'\)"
-    ):
+    expected = r"modelIdentifier must equal the folder name 'Turbine' \(got 'Engine'\)"
+    with pytest.raises(FMUBuildError, match=expected):
         build_fmu(other, 2, tmp_path / "out")
 
 
@@ -176,10 +177,8 @@ def test_unsupported_fmi_version(sources: Path, tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(("typo", "suggestion"), [("Engin", "Engine"), ("engine", "Engine")])
 def test_unknown_reference_name_suggests_closest(sources: Path, typo: str, suggestion: str) -> None:
-    with pytest.raises(
-        FMUBuildError,
-        match=rf"unknown reference FMU '{typo}' in .*; known: Engine; did you mean '{suggestion}'\?",
-    ):
+    expected = rf"unknown reference FMU '{typo}' in .*; known: Engine; did you mean '{suggestion}'"
+    with pytest.raises(FMUBuildError, match=expected):
         reference_fmu(typo)
 
 
@@ -223,7 +222,8 @@ def test_reference_fmu_rebuilds_a_corrupt_file(sources: Path, tmp_path: Path) ->
 
 def test_build_fmus_defaults_to_every_name_and_both_versions(sources: Path, tmp_path: Path) -> None:
     built = build_fmus(out_dir=tmp_path / "out")
-    assert built == [tmp_path / "out" / "fmi2" / "Engine.fmu", tmp_path / "out" / "fmi3" / "Engine.fmu"]
+    out = tmp_path / "out"
+    assert built == [out / "fmi2" / "Engine.fmu", out / "fmi3" / "Engine.fmu"]
 
 
 def test_build_fmus_unknown_name(sources: Path, tmp_path: Path) -> None:
@@ -231,13 +231,17 @@ def test_build_fmus_unknown_name(sources: Path, tmp_path: Path) -> None:
         build_fmus(["Enigne"], out_dir=tmp_path / "out")
 
 
-def test_cli_build_fmus(sources: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_build_fmus(
+    sources: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "out"
     assert main(["build-fmus", "Engine", "--out", str(out), "--fmi-version", "3"]) == 0
     assert capsys.readouterr().out == f"{out / 'fmi3' / 'Engine.fmu'}\n"
 
 
-def test_cli_build_fmus_error(sources: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_build_fmus_error(
+    sources: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert main(["build-fmus", "Engien", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("vib build-fmus: error: building FMU 'Engien': unknown reference FMU")

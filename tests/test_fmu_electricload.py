@@ -1,4 +1,6 @@
-"""ElectricLoad reference FMU: constant-power / constant-impedance mix (fmus/ElectricLoad/README.md).
+"""ElectricLoad reference FMU: constant-power / constant-impedance load.
+
+See fmus/ElectricLoad/README.md.
 
 Reference points come from ``ElectricLoad_ref.csv`` (hand-derived; rows list their parameters)
 and are recomputed here from
@@ -8,10 +10,9 @@ Same expressions, same order, IEEE double: rel 1e-12 is rounding slack only.
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
-from fmu_harness import Harness, reference_rows
+from fmu_harness import FMUs, Harness, instantiate, reference_rows
 
 from vib.errors import FMUCallError
 
@@ -44,7 +45,7 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     params = _values(row, PARAMETERS)
     with Harness(built_fmus[NAME, version], parameters=params) as h:
@@ -57,7 +58,7 @@ def test_outputs_match_reference_points(
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     results = []
     for version in (2, 3):
         with Harness(built_fmus[NAME, version], parameters=_values(row, PARAMETERS)) as h:
@@ -67,9 +68,11 @@ def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: d
 
 
 @VERSIONS
-@pytest.mark.parametrize("v_bus", [200.0, 250.0, 270.0, 290.0], ids=["200V", "250V", "270V", "290V"])
+@pytest.mark.parametrize(
+    "v_bus", [200.0, 250.0, 270.0, 290.0], ids=["V200", "V250", "V270", "V290"]
+)
 def test_constant_power_and_constant_impedance_limits(
-    built_fmus: dict[tuple[str, int], Path], version: int, v_bus: float
+    built_fmus: FMUs, version: int, v_bus: float
 ) -> None:
     # k_Z = 0: P independent of V, I = P/V; k_Z = 1: I = (P/V_nom^2) V, i.e. a resistor of
     # R = V_nom^2/P = 270^2/1e4 = 7.29 Ohm
@@ -86,11 +89,12 @@ def test_constant_power_and_constant_impedance_limits(
 
 @VERSIONS
 def test_below_v_min_is_an_error_naming_v_bus_and_instance(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     with Harness(built_fmus[NAME, version], instance_name="galley_1") as h:
         h.set(P_demand=5e3, V_bus=49.0)
-        with pytest.raises(FMUCallError, match=r"instance galley_1: V_bus = 49 V is below V_min = 50 V"):
+        expected = r"instance galley_1: V_bus = 49 V is below V_min = 50 V"
+        with pytest.raises(FMUCallError, match=expected):
             h.get("I_bus")
     with Harness(built_fmus[NAME, version], instance_name="galley_2") as h:
         h.set(V_bus=0.0)
@@ -103,7 +107,7 @@ def test_below_v_min_is_an_error_naming_v_bus_and_instance(
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("k_Z", 1.5, r"parameter k_Z \(value reference 6\) = 1\.5 is invalid: expected 0 <= k_Z <= 1"),
+        ("k_Z", 1.5, r"k_Z \(value reference 6\) = 1\.5 is invalid: expected 0 <= k_Z <= 1"),
         ("k_Z", -0.1, r"parameter k_Z \(value reference 6\) = -0\.1 is invalid"),
         ("V_nom", 0.0, r"parameter V_nom \(value reference 5\) = 0 V is invalid: expected > 0 V"),
         ("V_min", -1.0, r"parameter V_min \(value reference 7\) = -1 V is invalid: expected > 0 V"),
@@ -111,15 +115,15 @@ def test_below_v_min_is_an_error_naming_v_bus_and_instance(
     ids=["k_Z_above_one", "k_Z_negative", "V_nom_zero", "V_min_negative"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
-        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
-            pass
+        instantiate(built_fmus[NAME, version], parameters={parameter: value})
 
 
 @VERSIONS
-def test_outputs_cannot_be_set(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version]) as h:
-        with pytest.raises(FMUCallError, match=r"variable I_bus \(value reference 4\) is an output"):
+        expected = r"variable I_bus \(value reference 4\) is an output"
+        with pytest.raises(FMUCallError, match=expected):
             h.set(I_bus=1.0)

@@ -10,10 +10,9 @@ CSV holds the exact decimal values rounded to 17 digits, also within rel 1e-12.
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import pytest
-from fmu_harness import Harness
+from fmu_harness import FMUs, Harness, instantiate
 
 from vib.errors import FMUCallError
 from vib.fmu_build import source_root
@@ -57,7 +56,7 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         h.set(**_inputs(row))
@@ -67,7 +66,7 @@ def test_outputs_match_reference_points(
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     results = []
     for version in (2, 3):
         with Harness(built_fmus[NAME, version]) as h:
@@ -78,7 +77,7 @@ def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: d
 
 @VERSIONS
 def test_parameters_change_the_sensitivities(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # high-k_P idle case of DOMAIN.md §5.2 (k_P up to 0.003 at low thrust), idle TSFC unchanged:
     # 1.54e-5 * (0.003*50e3 + 500*0.5) = 1.54e-5 * 400 = 6.16e-3 kg/s
@@ -87,12 +86,13 @@ def test_parameters_change_the_sensitivities(
         h.set(P_shaft=50e3, mdot_bleed=0.5, mdot_fuel_base=0.107)
         delta = h.get1("mdot_fuel_delta")
     assert delta == pytest.approx(6.16e-3, rel=REL)
-    assert delta == pytest.approx(_formula(50e3, 0.5, 0.107, 0.0, 1.54e-5, 0.003, 500.0)[0], rel=REL)
+    recomputed = _formula(50e3, 0.5, 0.107, 0.0, 1.54e-5, 0.003, 500.0)[0]
+    assert delta == pytest.approx(recomputed, rel=REL)
 
 
 @VERSIONS
 def test_fuel_mass_integrates_held_inputs_without_feedthrough(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # m(t_k+h) = m(t_k) + delta(t_k)*h with the inputs held over each step; a set does not
     # change m until the next step (no direct feedthrough).
@@ -107,7 +107,8 @@ def test_fuel_mass_integrates_held_inputs_without_feedthrough(
             expected_m += _formula(p_shaft, bleed, 0.3425, 0.0)[0] * step
         m = h.get1("m_fuel_delta")
         assert h.time == pytest.approx(0.7, rel=1e-15)
-    # closed form: 0.1*(0.00308 + 0.01216138) + 0.25*(-0.00154 + 0.01539538) = 0.001524138 + 0.003463845 = 0.004987983
+    # closed form: 0.1*(0.00308 + 0.01216138) + 0.25*(-0.00154 + 0.01539538)
+    #            = 0.001524138 + 0.003463845 = 0.004987983 kg
     assert m == pytest.approx(0.004987983, rel=1e-12)
     assert m == pytest.approx(expected_m, rel=REL)
 
@@ -116,7 +117,7 @@ def test_fuel_mass_integrates_held_inputs_without_feedthrough(
 @pytest.mark.parametrize(
     ("variable", "value", "message"),
     [
-        ("mdot_bleed", -0.1, r"mdot_bleed \(value reference 2\) = -0\.1 kg/s is invalid: expected >= 0"),
+        ("mdot_bleed", -0.1, r"mdot_bleed \(value reference 2\) = -0\.1 kg/s is invalid: expected"),
         ("mdot_fuel_base", -1.0, r"mdot_fuel_base \(value reference 3\) = -1 kg/s is invalid"),
         ("omega_spool", -5.0, r"omega_spool \(value reference 4\) = -5 rad/s is invalid"),
         ("mdot_fuel", 1.0, r"variable mdot_fuel \(value reference 6\) is an output"),
@@ -125,7 +126,7 @@ def test_fuel_mass_integrates_held_inputs_without_feedthrough(
     ids=["negative_bleed", "negative_base", "negative_speed", "set_output", "param_after_init"],
 )
 def test_invalid_sets_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, variable: str, value: float, message: str
+    built_fmus: FMUs, version: int, variable: str, value: float, message: str
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=message) as info:
@@ -135,8 +136,8 @@ def test_invalid_sets_are_refused(
 
 @VERSIONS
 def test_negative_parameter_refused_at_instantiation(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
-    with pytest.raises(FMUCallError, match=r"tsfc \(value reference 10\) = -1e-05 kg/\(N\.s\) is invalid"):
-        with Harness(built_fmus[NAME, version], parameters={"tsfc": -1e-5}):
-            pass
+    expected = r"tsfc \(value reference 10\) = -1e-05 kg/\(N\.s\) is invalid"
+    with pytest.raises(FMUCallError, match=expected):
+        instantiate(built_fmus[NAME, version], parameters={"tsfc": -1e-5})

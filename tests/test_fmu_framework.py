@@ -12,11 +12,10 @@ import math
 import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 
 import pytest
 from fmpy.validation import validate_fmu
-from fmu_harness import Harness
+from fmu_harness import FMUs, Harness
 
 from vib.errors import FMUCallError
 from vib.fmu_build import reference_names, source_root
@@ -123,7 +122,7 @@ def _output_dependencies(root: ET.Element, version: int) -> dict[int, tuple[int,
 
 @BY_KEY
 def test_fmu_passes_fmpy_validation(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     assert validate_fmu(str(built_fmus[name, version])) == []
 
@@ -225,7 +224,7 @@ def _of_causality(h: Harness, causality: str) -> list[str]:
 
 @BY_KEY
 def test_do_step_before_initialization_is_illegal(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     fn = _fn(version, "fmi2DoStep", "fmi3DoStep")
     with Harness(built_fmus[name, version], initialize=False) as h:
@@ -236,7 +235,7 @@ def test_do_step_before_initialization_is_illegal(
 
 @BY_KEY
 def test_get_before_initialization_is_illegal(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     fn = _fn(version, "fmi2GetReal", "fmi3GetFloat64")
     with Harness(built_fmus[name, version], initialize=False) as h:
@@ -249,7 +248,7 @@ def test_get_before_initialization_is_illegal(
 
 @BY_KEY
 def test_parameter_after_initialization_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     fn = _fn(version, "fmi2SetReal", "fmi3SetFloat64")
     with Harness(built_fmus[name, version]) as h:
@@ -265,7 +264,7 @@ def test_parameter_after_initialization_is_refused(
 
 @BY_KEY
 def test_error_makes_instance_unusable_until_reset(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     fn = _fn(version, "fmi2DoStep", "fmi3DoStep")
     with Harness(built_fmus[name, version]) as h:
@@ -282,7 +281,7 @@ def test_error_makes_instance_unusable_until_reset(
 
 @BY_KEY
 def test_wrong_communication_point_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         h.step(0.25)
@@ -294,7 +293,7 @@ def test_wrong_communication_point_is_refused(
 @BY_KEY
 @pytest.mark.parametrize("step", [0.0, -0.1, math.nan], ids=["zero", "negative", "nan"])
 def test_non_positive_step_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int, step: float
+    built_fmus: FMUs, name: str, version: int, step: float
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         with pytest.raises(FMUCallError):
@@ -304,7 +303,7 @@ def test_non_positive_step_is_refused(
 
 @BY_KEY
 def test_step_past_stop_time_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version], stop=0.15) as h:
         h.step(0.1)
@@ -315,7 +314,7 @@ def test_step_past_stop_time_is_refused(
 
 @BY_KEY
 def test_step_onto_stop_time_is_accepted(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     # 3 * 0.1 = 0.30000000000000004 != 0.3: the framework's isClose accepts the last step
     with Harness(built_fmus[name, version], stop=0.3) as h:
@@ -326,7 +325,7 @@ def test_step_onto_stop_time_is_accepted(
 
 @BY_KEY
 def test_nan_input_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         first = _of_causality(h, "input")[0]
@@ -337,7 +336,7 @@ def test_nan_input_is_refused(
 
 @BY_KEY
 def test_unknown_value_reference_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         with pytest.raises(FMUCallError):
@@ -351,7 +350,7 @@ def _outputs(h: Harness) -> tuple[float, ...]:
 
 @BY_KEY
 def test_fmu_state_round_trip(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         h.step(0.1)
@@ -367,7 +366,7 @@ def test_fmu_state_round_trip(
 
 @BY_KEY
 def test_fmu_state_serialization_round_trip(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int
+    built_fmus: FMUs, name: str, version: int
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         h.step(0.1)
@@ -395,7 +394,7 @@ def test_fmu_state_serialization_round_trip(
     ids=["truncated", "bad_magic"],
 )
 def test_corrupt_serialized_state_is_refused(
-    built_fmus: dict[tuple[str, int], Path], name: str, version: int, corrupt: object, message: str
+    built_fmus: FMUs, name: str, version: int, corrupt: object, message: str
 ) -> None:
     with Harness(built_fmus[name, version]) as h:
         state = h.get_state()
@@ -411,7 +410,7 @@ def test_corrupt_serialized_state_is_refused(
 
 @pytest.mark.parametrize("version", VERSIONS, ids=["fmi2", "fmi3"])
 def test_state_restores_an_integrated_state(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # Engine's m_fuel_delta integrates 1.54e-5*0.002*1e5 = 3.08e-3 kg/s: the state matters
     with Harness(built_fmus["Engine", version]) as h:
@@ -431,7 +430,7 @@ def test_state_restores_an_integrated_state(
 
 
 def test_fmi3_time_variable_is_the_communication_point(
-    built_fmus: dict[tuple[str, int], Path],
+    built_fmus: FMUs,
 ) -> None:
     with Harness(built_fmus["Engine", 3], start=2.0) as h:
         assert h.get1("time") == 2.0
@@ -445,7 +444,7 @@ def test_fmi3_time_variable_is_the_communication_point(
 
 @pytest.mark.parametrize("version", VERSIONS, ids=["fmi2", "fmi3"])
 def test_start_time_and_variable_step_sizes(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     with Harness(built_fmus["Engine", version], start=10.0) as h:
         h.set(P_shaft=1e5)
@@ -458,7 +457,7 @@ def test_start_time_and_variable_step_sizes(
 
 @pytest.mark.parametrize("version", VERSIONS, ids=["fmi2", "fmi3"])
 def test_other_types_are_refused_cleanly(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     with Harness(built_fmus["Engine", version]) as h:
         getter = "getInteger" if version == 2 else "getInt32"
@@ -472,12 +471,13 @@ def test_other_types_are_refused_cleanly(
 @pytest.mark.parametrize("version", VERSIONS, ids=["fmi2", "fmi3"])
 @pytest.mark.parametrize("debug", [False, True], ids=["debug_off", "debug_on"])
 def test_info_messages_only_with_debug_logging(
-    built_fmus: dict[tuple[str, int], Path], version: int, debug: bool
+    built_fmus: FMUs, version: int, debug: bool
 ) -> None:
     fn = _fn(version, "fmi2ExitInitializationMode", "fmi3ExitInitializationMode")
     with Harness(built_fmus["Engine", version], start=1.5, debug_logging=debug) as h:
         info = [r for r in h.log_records if r[1] == "logEvents"]
-        assert info == ([(0, "logEvents", f"{fn}: under_test initialized at t = 1.5 s")] if debug else [])
+        expected = [(0, "logEvents", f"{fn}: under_test initialized at t = 1.5 s")]
+        assert info == (expected if debug else [])
         with pytest.raises(FMUCallError):
             h.set(mdot_bleed=-1.0)
         status, category, message = h.log_records[-1]

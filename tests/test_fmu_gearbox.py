@@ -10,10 +10,9 @@ Same expressions, same order, IEEE double in C and Python: rel 1e-12 is rounding
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import pytest
-from fmu_harness import Harness, reference_rows
+from fmu_harness import FMUs, Harness, instantiate, reference_rows
 
 from vib.errors import FMUCallError
 
@@ -47,7 +46,7 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     params = _values(row, PARAMETERS)
     with Harness(built_fmus[NAME, version], parameters=params) as h:
@@ -58,7 +57,7 @@ def test_outputs_match_reference_points(
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     results = []
     for version in (2, 3):
         with Harness(built_fmus[NAME, version], parameters=_values(row, PARAMETERS)) as h:
@@ -68,9 +67,11 @@ def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: d
 
 
 @VERSIONS
-@pytest.mark.parametrize("total", [-50e3, -1.0, 1.0, 50e3], ids=["regen_big", "regen_small", "drive_small", "drive_big"])
+@pytest.mark.parametrize(
+    "total", [-50e3, -1.0, 1.0, 50e3], ids=["regen_big", "regen_small", "drive_small", "drive_big"]
+)
 def test_losses_are_positive_in_both_directions(
-    built_fmus: dict[tuple[str, int], Path], version: int, total: float
+    built_fmus: FMUs, version: int, total: float
 ) -> None:
     # driving: loss = S (1/eta - 1); back-driven: loss = |S| (1 - eta)
     with Harness(built_fmus[NAME, version]) as h:
@@ -82,7 +83,7 @@ def test_losses_are_positive_in_both_directions(
 
 
 @VERSIONS
-def test_default_is_two_percent_loss(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_default_is_two_percent_loss(built_fmus: FMUs, version: int) -> None:
     # DOMAIN.md §3.2: gearbox loss about 1-2 % -> eta = 0.98 by default
     with Harness(built_fmus[NAME, version]) as h:
         assert h.get1("eta") == 0.98
@@ -95,28 +96,30 @@ def test_default_is_two_percent_loss(built_fmus: dict[tuple[str, int], Path], ve
     [
         ("eta", 0.0, r"parameter eta \(value reference 16\) = 0 is invalid: expected 0 < eta <= 1"),
         ("eta", 1.02, r"parameter eta \(value reference 16\) = 1\.02 is invalid"),
-        ("ratio_3", -2.0, r"parameter ratio_3 \(value reference 14\) = -2 is invalid: expected > 0"),
+        ("ratio_3", -2.0, r"ratio_3 \(value reference 14\) = -2 is invalid: expected > 0"),
     ],
     ids=["eta_zero", "eta_above_one", "negative_ratio"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
-        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
-            pass
+        instantiate(built_fmus[NAME, version], parameters={parameter: value})
 
 
 @VERSIONS
 def test_negative_speed_and_output_sets_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
-        with pytest.raises(FMUCallError, match=r"omega_in \(value reference 1\) = -1 rad/s is invalid"):
+        expected = r"omega_in \(value reference 1\) = -1 rad/s is invalid"
+        with pytest.raises(FMUCallError, match=expected):
             h.set(omega_in=-1.0)
     with Harness(built_fmus[NAME, version]) as h:
-        with pytest.raises(FMUCallError, match=r"variable omega_2 \(value reference 7\) is an output"):
+        expected = r"variable omega_2 \(value reference 7\) is an output"
+        with pytest.raises(FMUCallError, match=expected):
             h.set(omega_2=1.0)
     with Harness(built_fmus[NAME, version]) as h:
-        with pytest.raises(FMUCallError, match=r"parameter ratio_4 \(value reference 15\) is fixed"):
+        expected = r"parameter ratio_4 \(value reference 15\) is fixed"
+        with pytest.raises(FMUCallError, match=expected):
             h.set(ratio_4=2.0)

@@ -8,7 +8,7 @@ binary is compiled with the FMI headers shipped inside the installed fmpy.
 The same sources always give the same FMU bytes (fixed zip timestamps, sorted entries,
 relative compile paths), and each FMU records a content hash of its sources and compiler
 flags so :func:`reference_fmu` rebuilds only what is stale. FMUs are written to a temporary
-file in the destination folder and moved into place with :func:`os.replace`, so parallel
+file in the destination folder and moved into place atomically (``os.replace``), so parallel
 workers never see a half-written FMU.
 """
 
@@ -274,7 +274,7 @@ def _write_zip(target: Path, entries: dict[str, bytes]) -> None:
                 info.external_attr = (0o755 if arcname.endswith(".so") else 0o644) << 16
                 info.create_system = 3  # Unix, independent of the building host
                 zf.writestr(info, entries[arcname], compresslevel=9)
-        os.replace(tmp, target)
+        tmp.replace(target)  # atomic on POSIX, like os.replace
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
@@ -329,9 +329,7 @@ def build_fmu(src: Path, fmi_version: int, out_dir: Path) -> Path:
         ]
         _log.debug("compiling %s (FMI %d): %s", name, fmi_version, shlex.join(command))
         try:
-            result = subprocess.run(  # noqa: S603 - the command is built from fixed flags
-                command, cwd=tmp, capture_output=True, text=True, check=False
-            )
+            result = subprocess.run(command, cwd=tmp, capture_output=True, text=True, check=False)
         except OSError as e:
             raise FMUBuildError(name, f"cannot run the C compiler {compiler[0]!r}: {e}") from e
         if result.returncode != 0:
