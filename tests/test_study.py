@@ -1,0 +1,209 @@
+"""Studies: design-space enumeration, planning, parallel/resumed/failing runs, Dask."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vib.cli import main
+from vib.errors import ManifestError, StudyError
+from vib.study import load_space, parse_sets, plan_study, run_study
+
+# --- design spaces ---------------------------------------------------------------------
+
+SPACE = """\
+name: toy
+template: t.yaml
+slots:
+  generation: {IDG: g1.yaml, VFSG: g2.yaml, DC: g3.yaml}
+  flight_controls: {hydraulic: f1.yaml, EMA: f2.yaml, EHA: f3.yaml}
+  ecs: {bleed: e1.yaml, electric: e2.yaml}
+constraints:
+  - {if: {ecs: electric}, then: {generation: [VFSG, DC]}, reason: an electric ECS needs large generators}
+  - {forbid: {generation: IDG, flight_controls: [EMA, EHA]}}
+"""
+
+
+def write_space(root: Path, text: str = SPACE) -> Path:
+    for f in ("t.yaml", "g1.yaml", "g2.yaml", "g3.yaml", "f1.yaml", "f2.yaml", "f3.yaml", "e1.yaml", "e2.yaml"):
+        (root / f).write_text("system: x\n")
+    p = root / "space.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_design_space_enumeration_and_constraints(tmp_path) -> None:
+    space = load_space(write_space(tmp_path))
+    combos = list(space.combinations())
+    assert len(combos) == 3 * 3 * 2
+    feasible = space.feasible()
+    # counting by hand: 18 in all; electric ECS with IDG is out (3 combos: any fcs);
+    # IDG with EMA/EHA is out (2 combos with bleed ECS; the electric ones are already out)
+    # -> 18 - 3 - 2 = 13
+    assert len(feasible) == 13
+    why = dict((tuple(c.values()), r) for c, r in combos)
+    assert why[("IDG", "hydraulic", "electric")] == "an electric ECS needs large generators"
+    assert why[("IDG", "EMA", "bleed")] == "forbidden: generation=IDG, flight_controls=EMA|EHA"
+    assert why[("DC", "EMA", "electric")] is None
+
+
+def test_design_space_errors(tmp_path) -> None:
+    bad = SPACE.replace("then: {generation: [VFSG, DC]}", "then: {generation: [VFSG, AC]}").replace("e2.yaml}", "missing.yaml}")
+    with pytest.raises(ManifestError) as info:
+        load_space(write_space(tmp_path, bad))
+    text = str(info.value)
+    assert "space.yaml:6: slots.ecs.electric: system file not found" in text
+    assert "space.yaml:8: constraints[0].then.generation: unknown variant 'AC' of slot 'generation' (variants: IDG, VFSG, DC)" in text
+
+
+def test_parameter_sets_are_swept() -> None:
+    sets = parse_sets(["gen.R_source=0.01,0.02", "ema.N=1000"])
+    assert sets == [(("gen.R_source", 0.01), ("ema.N", 1000)), (("gen.R_source", 0.02), ("ema.N", 1000))]
+    with pytest.raises(StudyError, match=r"--set 'oops': expected component.parameter=value"):
+        parse_sets(["oops"])
+
+
+# --- running studies on reference FMUs --------------------------------------------------
+
+SIDECAR = """\
+name: {name}
+data: {name}.csv
+channels:
+  P: {{unit: kW, treatment: linear}}
+  N2: {{unit: rpm, treatment: hold}}
+  fuel: {{unit: kg/s, treatment: hold}}
+"""
+
+ARCH = """\
+name: {name}
+grid: {{step: 1.0}}
+profile: {profile}
+components:
+  eng: {{fmu: Engine, unconnected: [mdot_bleed]}}
+  gen: {{fmu: Generator, parameters: {{P_0: {p0}}}}}
+  load: {{fmu: ElectricLoad}}
+connections:
+  - eng.omega_out -> gen.omega
+  - gen.P_shaft -> eng.P_shaft
+  - load.I_bus -> gen.I_load
+  - gen.V_bus -> load.V_bus
+inputs:
+  - {{channel: P, to: load.P_demand}}
+  - {{channel: N2, to: eng.omega_spool}}
+  - {{channel: fuel, to: eng.mdot_fuel_base}}
+probes:
+  shaft: {{signal: gen.P_shaft, domain: mechanical, window: 5}}
+fuel: [eng.mdot_fuel_delta]
+baseline_fuel: [eng.mdot_fuel_base]
+"""
+
+
+def write_study(root: Path) -> tuple[list[Path], list[Path]]:
+    profiles = []
+    for name, level in (("calm", 20.0), ("busy", 60.0)):
+        t = np.arange(0, 61.0)
+        pd.DataFrame({"time": t, "P": level + 10 * np.sin(t / 5), "N2": 14460.0, "fuel": 0.34}).to_csv(root / f"{name}.csv", index=False)
+        (root / f"{name}.yaml").write_text(SIDECAR.format(name=name))
+        profiles.append(root / f"{name}.yaml")
+    manifests = []
+    for name, p0 in (("lossy", 6000.0), ("lean", 2000.0)):
+        m = root / f"{name}.yaml"
+        m.write_text(ARCH.format(name=name, profile="calm", p0=p0))
+        manifests.append(m)
+    return manifests, profiles
+
+
+@pytest.fixture
+def build_dir(built_fmus, monkeypatch) -> Path:
+    monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+    return built_fmus.out_dir
+
+
+def test_two_by_two_study_matches_individual_runs_and_resumes(tmp_path, build_dir, capsys) -> None:
+    from vib.simulation import run_summary, simulate
+
+    manifests, profiles = write_study(tmp_path)
+    out = tmp_path / "out"
+    argv = ["compare", *map(str, manifests), "--profile", str(profiles[0]), "--profile", str(profiles[1]),
+            "--out", str(out), "--workers", "2", "--json"]
+    assert main(argv) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["runs"] == 4
+    assert report["failed"] == 0
+    table = pd.read_csv(out / "comparison.csv")
+    assert len(table) == 4
+    # every row equals the run done on its own
+    for _, row in table.iterrows():
+        manifest = tmp_path / f"{row['architecture']}.yaml"
+        s = run_summary(simulate(manifest, tmp_path / f"{row['profile']}.yaml"))
+        assert row["mechanical_peak_W"] == pytest.approx(s["domains"]["mechanical"]["peak_W"], rel=1e-9)
+        assert row["fuel_delta_kg"] == pytest.approx(s["fuel"]["delta_kg"], rel=1e-9)
+    assert "| rank |" in (out / "comparison.md").read_text()
+
+    # a rerun skips every finished run and gives the same table
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("runs/*/summary.json")}
+    assert main(argv) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["skipped"] == 4
+    assert {p: p.stat().st_mtime_ns for p in out.glob("runs/*/summary.json")} == stamps
+    pd.testing.assert_frame_equal(pd.read_csv(out / "comparison.csv"), table)
+
+
+def test_interrupted_study_resumes_without_rerunning_finished_runs(tmp_path, build_dir) -> None:
+    manifests, profiles = write_study(tmp_path)
+    out = tmp_path / "out"
+    plan = plan_study(manifests, out, profiles=profiles)
+    # "interrupt" after the first run: only it is executed
+    first = run_study(plan[:1], out, workers=1, quiet=True)
+    assert [o.status for o in first.outcomes] == ["ok"]
+    done = Path(plan[0].folder) / "summary.json"
+    stamp = done.stat().st_mtime_ns
+    again = run_study(plan, out, workers=2, quiet=True)
+    assert [o.status for o in again.outcomes] == ["skipped", "ok", "ok", "ok"]
+    assert done.stat().st_mtime_ns == stamp
+    # a changed parameter is a different run (content-addressed)
+    other = plan_study(manifests[:1], out, profiles=profiles[:1], sets=["gen.P_0=3000"])
+    assert other[0].run_id != plan[0].run_id
+
+
+def test_a_failing_run_is_reported_while_the_others_finish(tmp_path, build_dir, capsys) -> None:
+    manifests, profiles = write_study(tmp_path)
+    # omega_min above the spool speed: the generator returns Error at the first step
+    bad = tmp_path / "broken.yaml"
+    bad.write_text(ARCH.format(name="broken", profile="calm", p0=6000.0).replace("P_0: 6000.0", "P_0: 6000.0, omega_min: 5000.0"))
+    out = tmp_path / "out"
+    code = main(["compare", str(manifests[0]), str(bad), str(manifests[1]), "--out", str(out), "--workers", "2"])
+    assert code == 1
+    captured = capsys.readouterr()
+    assert "3 runs, 1 failed" in captured.out
+    assert "run broken x calm failed:" in captured.err
+    assert "gen (Generator.fmu)" in captured.err
+    table = pd.read_csv(out / "comparison.csv")
+    assert list(table["status"]) == ["ok", "failed", "ok"]
+    assert "omega" in table.loc[1, "error"]
+    md = (out / "comparison.md").read_text()
+    assert md.strip().splitlines()[-1].startswith("| - | broken")  # failed runs rank last
+
+
+def test_dask_local_cluster_gives_identical_numbers(tmp_path, build_dir) -> None:
+    distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
+    manifests, profiles = write_study(tmp_path)
+    local = run_study(plan_study(manifests, tmp_path / "local", profiles=profiles), tmp_path / "local", workers=2, quiet=True)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        remote = run_study(plan_study(manifests, tmp_path / "dask", profiles=profiles), tmp_path / "dask",
+                           scheduler=cluster.scheduler_address, quiet=True)
+    assert [o.status for o in remote.outcomes] == ["ok"] * 4
+    for a, b in zip(local.outcomes, remote.outcomes, strict=True):
+        assert a.run.run_id == b.run.run_id
+        assert a.summary["criteria"] == b.summary["criteria"]
+        assert a.summary["fuel"] == b.summary["fuel"]
+
+
+def test_compare_needs_something_to_compare(capsys) -> None:
+    assert main(["compare"]) == 2
+    assert "give one or more manifests, or --space SPACE" in capsys.readouterr().err
