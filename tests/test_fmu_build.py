@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import sys
 import logging
 import shutil
 import zipfile
@@ -246,3 +248,28 @@ def test_cli_build_fmus_error(
     err = capsys.readouterr().err
     assert err.startswith("vib build-fmus: error: building FMU 'Engien': unknown reference FMU")
 
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+def test_packaged_sources_rebuild_with_fmpy(
+    sources: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, version: int
+) -> None:
+    # The FMU is also a valid source FMU: fmpy's own CMake build of sources/ (FMI 2:
+    # <SourceFiles>, FMI 3: buildDescription.xml) gives a binary with the same behaviour.
+    monkeypatch.setenv("PATH", f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    if shutil.which("cmake") is None:
+        pytest.skip("cmake is not installed")
+    from fmpy.build import build_platform_binary
+
+    fmu = build_fmu(sources / "Engine", version, tmp_path / "out")
+    unzipdir = tmp_path / "unzipped"
+    fmpy.extract(str(fmu), str(unzipdir))
+    shutil.rmtree(unzipdir / "binaries")
+    (tmp_path / "cmake").mkdir()
+    build_platform_binary(str(unzipdir), build_dir=str(tmp_path / "cmake"))
+    result = fmpy.simulate_fmu(
+        str(unzipdir), stop_time=1.0, step_size=0.5, start_values={"P_shaft": 1e5}
+    )
+    # m_fuel_delta = 1.54e-5 * 0.002 * 1e5 * 1 s = 3.08e-3 kg
+    assert result["m_fuel_delta"][-1] == pytest.approx(3.08e-3, rel=1e-12)
