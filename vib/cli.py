@@ -151,6 +151,17 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _cmd_plot_profile(args: argparse.Namespace) -> int:
+    from vib.profile import load_profile
+    from vib.report import plot_profile
+
+    profile = load_profile(args.profile)
+    out = args.out or Path(f"{profile.name}.png")
+    path = plot_profile(profile, out, args.channel or None, overwrite=args.force)
+    print(path)
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="vib",
@@ -203,6 +214,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress and no table")
     p.add_argument("--json", action="store_true", help="print a machine-readable summary")
     p.set_defaults(handler=_cmd_compare)
+
+    p = sub.add_parser("plot-profile", help="plot a flight profile's channels with its phases")
+    p.add_argument("profile", type=Path, help="profile data file, sidecar or stem")
+    p.add_argument("--out", type=Path, default=None, help="PNG file (default: <name>.png)")
+    p.add_argument("--channel", action="append", help="only these channels (repeatable)")
+    p.add_argument("--force", action="store_true", help="overwrite an existing PNG")
+    p.set_defaults(handler=_cmd_plot_profile)
 
     p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
     p.add_argument("run_dir", type=Path)
