@@ -165,7 +165,7 @@
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="dt_max" valueReference="36" causality="parameter" variability="fixed" initial="exact" description="Largest internal RK4 step; each communication step uses ceil(h/dt_max) equal substeps">
-      <Real unit="s" start="0.0005"/>
+      <Real unit="s" start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

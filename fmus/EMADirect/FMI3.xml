@@ -95,7 +95,7 @@
     <Float64 name="Kd" valueReference="33" causality="parameter" variability="fixed" initial="exact" unit="A.s/rad" start="120.0" description="Rate feedback gain (on the measured rate, not on the error)"/>
     <Float64 name="I_max" valueReference="34" causality="parameter" variability="fixed" initial="exact" unit="A" start="18.0" description="Current limit (16.3 A holds the 2.5 kN.m stall moment, DOMAIN.md §1.2; +10 %)"/>
     <Float64 name="phi_start" valueReference="35" causality="parameter" variability="fixed" initial="exact" unit="rad" start="0.0" description="Initial surface deflection"/>
-    <Float64 name="dt_max" valueReference="36" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0005" description="Largest internal RK4 step; each communication step uses ceil(h/dt_max) equal substeps"/>
+    <Float64 name="dt_max" valueReference="36" causality="parameter" variability="fixed" initial="exact" unit="s" start="0.0001" description="Largest internal RK4 step; each communication step uses ceil(h/dt_max) equal substeps"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="4" dependencies=""/>

@@ -133,7 +133,7 @@ void setStartValues(ModelInstance *comp) {
     M(Kd) = 120.0;
     M(I_max) = 18.0;
     M(phi_start) = 0.0;
-    M(dt_max) = 5.0e-4;
+    M(dt_max) = 1.0e-4;
 
     M(phi) = 0.0;
     M(phi_dot) = 0.0;
