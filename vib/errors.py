@@ -207,3 +207,112 @@ class NonFiniteValueError(VibError):
         super().__init__(
             f"{instance} at t={time:.6f} s: non-finite value(s): {', '.join(self.variables)}"
         )
+
+
+class ReportError(VibError):
+    """A report, table or figure cannot be written (e.g. the file exists without --force)."""
+
+
+def _who(instance: str | None, fmu: str | None, fallback: str) -> str:
+    if instance is None:
+        return fallback
+    return f"FMU {instance} ({fmu})" if fmu else f"FMU {instance}"
+
+
+def _near(time: float | None) -> str:
+    if time is None:  # no time information (not a simulation)
+        return ""
+    if time != time:  # NaN: the FMUs were being loaded or initialized
+        return " before the first communication point"
+    return f" near t={time:.6f} s"
+
+
+class RunTimeoutError(VibError):
+    """An isolated run did not finish within its wall-clock limit; the child was killed."""
+
+    def __init__(
+        self,
+        timeout: float,
+        time: float | None,
+        *,
+        instance: str | None = None,
+        fmu: str | None = None,
+        what: str = "isolated run",
+    ) -> None:
+        self.timeout = timeout
+        self.time = time
+        self.instance = instance
+        self.fmu = fmu
+        who = _who(instance, fmu, what)
+        if time is None:
+            last = ""
+        elif time != time:
+            last = " (before the first communication point)"
+        else:
+            last = f" (last simulated time t={time:.6f} s)"
+        super().__init__(
+            f"{who} did not return within the wall-clock timeout of {timeout:g} s{last}; "
+            "the process was killed"
+        )
+
+
+class FMUCrashError(VibError):
+    """The child process of an isolated run died (signal or exit) without a result."""
+
+    def __init__(
+        self,
+        instance: str | None,
+        fmu: str | None,
+        *,
+        signal: int | None = None,
+        exit_code: int | None = None,
+        time: float | None = None,
+        what: str = "isolated run",
+        detail: str | None = None,
+    ) -> None:
+        import signal as _signal
+
+        self.instance = instance
+        self.fmu = fmu
+        self.signal = signal
+        self.exit_code = exit_code
+        self.time = time
+        who = _who(instance, fmu, what)
+        if signal is not None:
+            try:
+                name = _signal.Signals(signal).name
+            except ValueError:
+                name = "unknown signal"
+            how = f"crashed with signal {signal} ({name})"
+        else:
+            how = f"ended its process with exit code {exit_code} without a result"
+        msg = f"{who} {how}{_near(time)}"
+        if detail:
+            msg += f"; {detail}"
+        super().__init__(msg)
+
+
+class MemoryLimitError(VibError):
+    """An isolated run exceeded its memory limit (MemoryError in the child)."""
+
+    def __init__(
+        self,
+        limit_mb: int,
+        time: float | None,
+        *,
+        instance: str | None = None,
+        fmu: str | None = None,
+        what: str = "isolated run",
+        detail: str | None = None,
+    ) -> None:
+        self.limit_mb = limit_mb
+        self.time = time
+        self.instance = instance
+        self.fmu = fmu
+        msg = f"{_who(instance, fmu, what)} exceeded the memory limit of {limit_mb} MB{_near(time)}"
+        if detail:
+            msg += f" ({detail})"
+        super().__init__(msg)
+
+
+__all__ += ["FMUCrashError", "MemoryLimitError", "RunTimeoutError"]
