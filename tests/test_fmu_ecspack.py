@@ -1,0 +1,126 @@
+"""ECSPack reference FMU: bleed-air pack (fmus/ECSPack/README.md, DOMAIN.md §4.1/§4.2).
+
+Expected values are recomputed from the README equations:
+    mdot_pack = flow_factor*mdot_demand,  mdot_trim = trim_fraction*mdot_pack
+    mdot_bleed = mdot_pack + mdot_trim,   P_pneu = mdot_bleed*cp_air*(T_bleed - T_ref)
+Same expressions as the C code: rel 1e-12.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+from fmu_harness import Harness
+
+from vib.errors import FMUCallError
+from vib.fmu_build import source_root
+
+NAME = "ECSPack"
+VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+REL = 1e-12
+CP_AIR, T_BLEED, T_REF = 1005.0, 473.15, 216.65  # DOMAIN.md §4.1/§4.2
+OUTPUTS = ("mdot_bleed", "P_pneu", "mdot_trim")
+
+
+def _rows() -> list[dict[str, str]]:
+    with (source_root() / NAME / f"{NAME}_ref.csv").open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+ROWS = _rows()
+CASES = pytest.mark.parametrize("row", ROWS, ids=[r["case"] for r in ROWS])
+
+
+def _formula(mdot_demand: float, flow_factor: float, trim_fraction: float) -> dict[str, float]:
+    pack = flow_factor * mdot_demand
+    trim = trim_fraction * pack
+    bleed = pack + trim
+    return {"mdot_bleed": bleed, "P_pneu": bleed * CP_AIR * (T_BLEED - T_REF), "mdot_trim": trim}
+
+
+def _evaluate(path: Path, mdot_demand: float, parameters: dict[str, float] | None = None) -> dict[str, float]:
+    with Harness(path, parameters=parameters) as h:
+        h.set(mdot_demand=mdot_demand)
+        return dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True))
+
+
+def _params(row: dict[str, str]) -> dict[str, float]:
+    return {"flow_factor": float(row["flow_factor"]), "trim_fraction": float(row["trim_fraction"])}
+
+
+@CASES
+def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
+    expected = _formula(float(row["mdot_demand"]), **_params(row))
+    assert {k: float(row[k]) for k in OUTPUTS} == pytest.approx(expected, rel=REL, abs=0.0)
+
+
+@VERSIONS
+@CASES
+def test_outputs_match_reference_points(
+    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+) -> None:
+    got = _evaluate(built_fmus[NAME, version], float(row["mdot_demand"]), _params(row))
+    assert got == pytest.approx({k: float(row[k]) for k in OUTPUTS}, rel=REL, abs=0.0)
+
+
+@CASES
+def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+    args = (float(row["mdot_demand"]), _params(row))
+    assert _evaluate(built_fmus[NAME, 2], *args) == _evaluate(built_fmus[NAME, 3], *args)
+
+
+@VERSIONS
+def test_defaults_match_domain_cruise_values(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+    # DOMAIN.md §4.1: 1.06 kg/s fresh flow for both packs in cruise, trim air 0.017-0.035 kg/s;
+    # §4.2: ~136 kW bleed enthalpy per 0.53 kg/s pack (0.53*1005*256 K, without trim).
+    both = _evaluate(built_fmus[NAME, version], 1.06)
+    assert 0.017 <= both["mdot_trim"] <= 0.035
+    assert both["mdot_bleed"] == pytest.approx(1.06 * 1.025, rel=REL)
+    one = _evaluate(built_fmus[NAME, version], 0.53)
+    assert (one["P_pneu"] / 1.025) == pytest.approx(136e3, rel=0.01)
+
+
+@VERSIONS
+@pytest.mark.parametrize(("flow_factor", "label"), [(0.8, "LO"), (1.0, "NORM"), (1.2, "HI")], ids=["LO", "NORM", "HI"])
+def test_pack_flow_selector_scales_bleed(
+    built_fmus: dict[tuple[str, int], Path], version: int, flow_factor: float, label: str
+) -> None:
+    # DOMAIN.md §4.1: LO 80 %, NORM 100 %, HI 120 % of the nominal flow
+    norm = _evaluate(built_fmus[NAME, version], 0.5)
+    selected = _evaluate(built_fmus[NAME, version], 0.5, {"flow_factor": flow_factor})
+    assert selected["mdot_bleed"] == pytest.approx(flow_factor * norm["mdot_bleed"], rel=REL), label
+
+
+@VERSIONS
+def test_negative_demand_is_an_error(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+    with Harness(built_fmus[NAME, version], instance_name="pack_1") as h:
+        h.set(mdot_demand=-0.1)
+        with pytest.raises(FMUCallError, match=r"pack_1: input mdot_demand = -0\.1 kg/s is negative"):
+            h.get("mdot_bleed")
+
+
+@VERSIONS
+@pytest.mark.parametrize(
+    ("parameter", "value", "message"),
+    [
+        ("flow_factor", 0.0, r"parameter flow_factor \(value reference 5\) = 0 is invalid: expected a value in \(0, 2\]"),
+        ("trim_fraction", 1.5, r"parameter trim_fraction \(value reference 6\) = 1\.5 is invalid: expected a value in \[0, 1\]"),
+        ("T_bleed", -3.0, r"parameter T_bleed \(value reference 8\) = -3 K is invalid"),
+    ],
+    ids=["zero_schedule", "trim_above_one", "negative_temperature"],
+)
+def test_invalid_parameters_are_refused(
+    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+) -> None:
+    with pytest.raises(FMUCallError, match=message):
+        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
+            pass
+
+
+@VERSIONS
+def test_outputs_cannot_be_set(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+    with Harness(built_fmus[NAME, version]) as h:
+        with pytest.raises(FMUCallError, match=r"variable mdot_bleed \(value reference 2\) is an output"):
+            h.set(mdot_bleed=1.0)
