@@ -19,6 +19,7 @@ from vib.fmu_build import source_root
 
 NAME = "ECSPack"
 VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+FMUs = dict[tuple[str, int], Path]  # the built_fmus fixture: (name, FMI version) -> .fmu
 REL = 1e-12
 CP_AIR, T_BLEED, T_REF = 1005.0, 473.15, 216.65  # DOMAIN.md §4.1/§4.2
 OUTPUTS = ("mdot_bleed", "P_pneu", "mdot_trim")
@@ -40,7 +41,9 @@ def _formula(mdot_demand: float, flow_factor: float, trim_fraction: float) -> di
     return {"mdot_bleed": bleed, "P_pneu": bleed * CP_AIR * (T_BLEED - T_REF), "mdot_trim": trim}
 
 
-def _evaluate(path: Path, mdot_demand: float, parameters: dict[str, float] | None = None) -> dict[str, float]:
+def _evaluate(
+    path: Path, mdot_demand: float, parameters: dict[str, float] | None = None
+) -> dict[str, float]:
     with Harness(path, parameters=parameters) as h:
         h.set(mdot_demand=mdot_demand)
         return dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True))
@@ -59,20 +62,20 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     got = _evaluate(built_fmus[NAME, version], float(row["mdot_demand"]), _params(row))
     assert got == pytest.approx({k: float(row[k]) for k in OUTPUTS}, rel=REL, abs=0.0)
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     args = (float(row["mdot_demand"]), _params(row))
     assert _evaluate(built_fmus[NAME, 2], *args) == _evaluate(built_fmus[NAME, 3], *args)
 
 
 @VERSIONS
-def test_defaults_match_domain_cruise_values(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_defaults_match_domain_cruise_values(built_fmus: FMUs, version: int) -> None:
     # DOMAIN.md §4.1: 1.06 kg/s fresh flow for both packs in cruise, trim air 0.017-0.035 kg/s;
     # §4.2: ~136 kW bleed enthalpy per 0.53 kg/s pack (0.53*1005*256 K, without trim).
     both = _evaluate(built_fmus[NAME, version], 1.06)
@@ -83,9 +86,11 @@ def test_defaults_match_domain_cruise_values(built_fmus: dict[tuple[str, int], P
 
 
 @VERSIONS
-@pytest.mark.parametrize(("flow_factor", "label"), [(0.8, "LO"), (1.0, "NORM"), (1.2, "HI")], ids=["LO", "NORM", "HI"])
+@pytest.mark.parametrize(
+    ("flow_factor", "label"), [(0.8, "LO"), (1.0, "NORM"), (1.2, "HI")], ids=["LO", "NORM", "HI"]
+)
 def test_pack_flow_selector_scales_bleed(
-    built_fmus: dict[tuple[str, int], Path], version: int, flow_factor: float, label: str
+    built_fmus: FMUs, version: int, flow_factor: float, label: str
 ) -> None:
     # DOMAIN.md §4.1: LO 80 %, NORM 100 %, HI 120 % of the nominal flow
     norm = _evaluate(built_fmus[NAME, version], 0.5)
@@ -94,10 +99,11 @@ def test_pack_flow_selector_scales_bleed(
 
 
 @VERSIONS
-def test_negative_demand_is_an_error(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_negative_demand_is_an_error(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version], instance_name="pack_1") as h:
         h.set(mdot_demand=-0.1)
-        with pytest.raises(FMUCallError, match=r"pack_1: input mdot_demand = -0\.1 kg/s is negative"):
+        message = r"pack_1: input mdot_demand = -0\.1 kg/s is negative"
+        with pytest.raises(FMUCallError, match=message):
             h.get("mdot_bleed")
 
 
@@ -105,14 +111,22 @@ def test_negative_demand_is_an_error(built_fmus: dict[tuple[str, int], Path], ve
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("flow_factor", 0.0, r"parameter flow_factor \(value reference 5\) = 0 is invalid: expected a value in \(0, 2\]"),
-        ("trim_fraction", 1.5, r"parameter trim_fraction \(value reference 6\) = 1\.5 is invalid: expected a value in \[0, 1\]"),
+        (
+            "flow_factor", 0.0,
+            r"parameter flow_factor \(value reference 5\) "
+            r"= 0 is invalid: expected a value in \(0, 2\]",
+        ),
+        (
+            "trim_fraction", 1.5,
+            r"parameter trim_fraction \(value reference 6\) "
+            r"= 1\.5 is invalid: expected a value in \[0, 1\]",
+        ),
         ("T_bleed", -3.0, r"parameter T_bleed \(value reference 8\) = -3 K is invalid"),
     ],
     ids=["zero_schedule", "trim_above_one", "negative_temperature"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
         with Harness(built_fmus[NAME, version], parameters={parameter: value}):
@@ -120,7 +134,8 @@ def test_invalid_parameters_are_refused(
 
 
 @VERSIONS
-def test_outputs_cannot_be_set(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version]) as h:
-        with pytest.raises(FMUCallError, match=r"variable mdot_bleed \(value reference 2\) is an output"):
+        message = r"variable mdot_bleed \(value reference 2\) is an output"
+        with pytest.raises(FMUCallError, match=message):
             h.set(mdot_bleed=1.0)

@@ -25,6 +25,7 @@ from vib.fmu_build import source_root
 
 NAME = "EMA"
 VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+FMUs = dict[tuple[str, int], Path]  # the built_fmus fixture: (name, FMI version) -> .fmu
 REL = 1e-12
 # defaults, DOMAIN.md §1.1/§1.2 (README parameter table)
 N, J_MOTOR, J_SURFACE = 1200.0, 2.0e-4, 2.76
@@ -97,14 +98,14 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     got = _evaluate(built_fmus[NAME, version], float(row["regen"]), **_inputs(row))
     assert got == pytest.approx({k: float(row[k]) for k in OUTPUTS}, rel=REL, abs=1e-12)
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     fmi2 = _evaluate(built_fmus[NAME, 2], float(row["regen"]), **_inputs(row))
     fmi3 = _evaluate(built_fmus[NAME, 3], float(row["regen"]), **_inputs(row))
     assert fmi2 == fmi3
@@ -120,7 +121,7 @@ def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: d
     ids=["q1_drive", "q2_aiding", "q3_drive_neg", "q4_aiding_neg"],
 )
 def test_four_quadrants_gear_efficiency(
-    built_fmus: dict[tuple[str, int], Path], version: int, phi_dot: float, tau_load: float,
+    built_fmus: FMUs, version: int, phi_dot: float, tau_load: float,
     driving: bool,
 ) -> None:
     # constant speed, no inertia torque: driving i = tau/(N*eta_fwd*K_t) = +-1000/153 = +-6.5359 A;
@@ -146,7 +147,7 @@ def test_four_quadrants_gear_efficiency(
 @VERSIONS
 @pytest.mark.parametrize("tau_load", [2500.0, -800.0, 150.0], ids=["stall", "negative", "cruise"])
 def test_holding_at_zero_speed_costs_pure_copper_loss(
-    built_fmus: dict[tuple[str, int], Path], version: int, tau_load: float
+    built_fmus: FMUs, version: int, tau_load: float
 ) -> None:
     # phi_dot = 0: no mechanical, gear or kinetic power; holding is the driving branch
     # (conservative end of the friction band): i = tau/(N*eta_fwd*K_t),
@@ -164,7 +165,7 @@ def test_holding_at_zero_speed_costs_pure_copper_loss(
 
 @VERSIONS
 def test_regen_zero_burns_and_regen_one_returns(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # decelerating an unloaded surface at 0.8 rad/s: the rotor's kinetic power
     # J_motor*N^2*phi_dot*phi_ddot = 2e-4*1200^2*0.8*(-5) = -1152 W flows back.
@@ -183,7 +184,9 @@ def test_regen_zero_burns_and_regen_one_returns(
 # ---- energy bookkeeping and continuity ---------------------------------------------------------
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(
     phi_dot=st.floats(-1.3, 1.3),
     phi_ddot=st.floats(-12.0, 12.0),
@@ -192,7 +195,7 @@ def test_regen_zero_burns_and_regen_one_returns(
     version=st.sampled_from([2, 3]),
 )
 def test_p_el_minus_p_mech_equals_modelled_losses(
-    built_fmus: dict[tuple[str, int], Path],
+    built_fmus: FMUs,
     phi_dot: float, phi_ddot: float, tau_load: float, regen: float, version: int,
 ) -> None:
     # P_el = P_mech + P_gear + P_cu + P_inv + P_brake + P_idle + d/dt(1/2 J_m omega^2) exactly;
@@ -208,12 +211,13 @@ def test_p_el_minus_p_mech_equals_modelled_losses(
     assert got["P_loss"] == pytest.approx(dissipated + got["P_kinetic_motor"], abs=1e-9)
     if regen == 0.0:
         assert got["P_el"] >= P_IDLE - 1e-9
-    assert got == pytest.approx(_formula(phi_dot, phi_ddot, tau_load, 270.0, regen), rel=REL, abs=1e-12)
+    expected = _formula(phi_dot, phi_ddot, tau_load, 270.0, regen)
+    assert got == pytest.approx(expected, rel=REL, abs=1e-12)
 
 
 @VERSIONS
 def test_continuity_across_zero_load_and_zero_speed(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     eps = 1e-9
     # tau_s crossing zero at speed: both branches give tau_gear -> 0, so current and power are
@@ -235,7 +239,7 @@ def test_continuity_across_zero_load_and_zero_speed(
 
 @VERSIONS
 def test_bus_current_is_constant_power_and_phi_is_not_used(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # constant-power consumer: P_el independent of V_bus, I_bus = P_el/V_bus; a constant-ratio
     # drive does not depend on the deflection itself.
@@ -247,16 +251,19 @@ def test_bus_current_is_constant_power_and_phi_is_not_used(
 
 
 @VERSIONS
-def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_parameters_are_used(built_fmus: FMUs, version: int) -> None:
     # elevator-like drive, N = 900, K_t = 0.2, eta_fwd = 0.9, P_idle = 35 W, no inertia:
     # i = 1800/(900*0.9*0.2) = 11.111 A; P_el = 35 + (1800/810*0.6*900 + 1.5*0.45*11.111^2)/0.97
-    params = {"N": 900.0, "K_t": 0.2, "eta_fwd": 0.9, "P_idle": 35.0, "J_motor": 0.0, "J_surface": 0.0}
+    params = {
+        "N": 900.0, "K_t": 0.2, "eta_fwd": 0.9, "P_idle": 35.0, "J_motor": 0.0, "J_surface": 0.0
+    }
     with Harness(built_fmus[NAME, version], parameters=params) as h:
         h.set(phi_dot=0.6, phi_ddot=3.0, tau_load=1800.0)
         i, p_el = h.get("I_motor", "P_el")
     tau_m = 1800.0 / (900 * 0.9)
     assert i == pytest.approx(tau_m / 0.2, rel=REL)
-    assert p_el == pytest.approx(35.0 + (tau_m * 540.0 + 1.5 * 0.45 * (tau_m / 0.2) ** 2) / 0.97, rel=REL)
+    p_cu = 1.5 * 0.45 * (tau_m / 0.2) ** 2
+    assert p_el == pytest.approx(35.0 + (tau_m * 540.0 + p_cu) / 0.97, rel=REL)
 
 
 # ---- errors ------------------------------------------------------------------------------------
@@ -264,12 +271,13 @@ def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: i
 
 @VERSIONS
 def test_low_bus_voltage_is_an_error_naming_v_bus(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     fn = "fmi2GetReal" if version == 2 else "fmi3GetFloat64"
     with Harness(built_fmus[NAME, version], instance_name="aileron_L") as h:
         h.set(V_bus=40.0, phi_dot=0.1)
-        with pytest.raises(FMUCallError, match=r"aileron_L: input V_bus = 40 V is below V_min = 50 V") as info:
+        message = r"aileron_L: input V_bus = 40 V is below V_min = 50 V"
+        with pytest.raises(FMUCallError, match=message) as info:
             h.get("I_bus")
     assert info.value.fmi_function == fn
 
@@ -278,15 +286,31 @@ def test_low_bus_voltage_is_an_error_naming_v_bus(
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("eta_fwd", 1.5, r"parameter eta_fwd \(value reference 24\) = 1\.5 is invalid: expected a value in \(0, 1\]"),
-        ("N", 0.0, r"parameter N \(value reference 21\) = 0 is invalid: expected a value in \(0, inf\]"),
-        ("R_phase", -0.1, r"parameter R_phase \(value reference 27\) = -0\.1 Ohm is invalid: expected a value in \[0, inf\]"),
-        ("regen", 0.5, r"parameter regen \(value reference 30\) = 0\.5 is invalid: expected 0 or 1"),
+        (
+            "eta_fwd", 1.5,
+            r"parameter eta_fwd \(value reference 24\) = "
+            r"1\.5 is invalid: expected a value in \(0, 1\]",
+        ),
+        (
+            "N", 0.0,
+            r"parameter N \(value reference 21\) = 0 is "
+            r"invalid: expected a value in \(0, inf\]",
+        ),
+        (
+            "R_phase", -0.1,
+            r"parameter R_phase \(value reference 27\) = -0\.1 "
+            r"Ohm is invalid: expected a value in \[0, inf\]",
+        ),
+        (
+            "regen", 0.5,
+            r"parameter regen \(value reference 30\) "
+            r"= 0\.5 is invalid: expected 0 or 1",
+        ),
     ],
     ids=["eta_above_one", "zero_ratio", "negative_resistance", "regen_not_boolean"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message) as info:
         with Harness(built_fmus[NAME, version], parameters={parameter: value}):
@@ -304,7 +328,7 @@ def test_invalid_parameters_are_refused(
     ids=["output", "parameter_after_init"],
 )
 def test_invalid_sets_after_init_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, variable: str, message: str
+    built_fmus: FMUs, version: int, variable: str, message: str
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=message):

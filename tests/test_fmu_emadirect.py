@@ -3,7 +3,8 @@
 Expected values are derived in the tests from the README equations:
   plant, driving branch, no load:  phi_ddot = k*i,  k = K_t/(J_motor*N + J_surface/(N*eta_fwd))
   closed loop (no limits):         Phi/R = k*(Kp*s + Ki)/(s^3 + k*Kd*s^2 + k*Kp*s + k*Ki)
-  current limit:                   phi_ddot = k*I_max;  voltage limit: phi_dot -> V_bus/(sqrt3*K_e*N)
+  current limit:                   phi_ddot = k*I_max
+  voltage limit, no load:          phi_dot -> V_bus/(sqrt3*K_e*N)
   holding a load (back-driven end of the friction band): i = tau_load*eta_back/(N*K_t)
   energy:                          E_el = E_mech + E_dissipated + 1/2*J_motor*N^2*phi_dot^2
 and cross-checked against the inverse EMA fed with the direct model's own motion.
@@ -27,6 +28,7 @@ from vib.fmu_build import source_root
 
 NAME = "EMADirect"
 VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+FMUs = dict[tuple[str, int], Path]  # the built_fmus fixture: (name, FMI version) -> .fmu
 # defaults (README parameter table, DOMAIN.md §1.2)
 N, J_MOTOR, J_SURFACE, ETA_FWD, ETA_BACK = 1200.0, 2.0e-4, 2.76, 0.85, 0.78
 K_T, K_E, R_PHASE, ETA_INV, P_IDLE = 0.15, 0.10, 0.45, 0.97, 20.0
@@ -96,7 +98,8 @@ def _formula(case: str, variable: str, v_bus: float) -> float:
         ("saturated_launch", "current_limited"): 1.0,
         ("saturated_launch", "P_el"): P_IDLE + (K_T * I_MAX * omega + p_cu) / ETA_INV,
         # integral of the (linear in t) power: 20*t + (K_t*I_max*N*a*t^2/2 + P_cu*t)/eta_inv
-        ("saturated_launch", "E_el"): P_IDLE * t + (K_T * I_MAX * N * a * t * t / 2 + p_cu * t) / ETA_INV,
+        ("saturated_launch", "E_el"): P_IDLE * t
+        + (K_T * I_MAX * N * a * t * t / 2 + p_cu * t) / ETA_INV,
         ("no_load_rate_270V", "phi_dot"): v_bus / (math.sqrt(3.0) * K_E * N),
         ("no_load_rate_270V", "P_el"): P_IDLE,
         ("no_load_rate_230V", "phi_dot"): v_bus / (math.sqrt(3.0) * K_E * N),
@@ -119,7 +122,7 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     # tolerances per row (README): 1e-12 where RK4 is exact (constant acceleration, linear
     # power), 1e-6 for limits reached asymptotically, 1e-9 rad for settled positions.
@@ -138,7 +141,7 @@ def test_reference_points(
 
 @VERSIONS
 def test_small_step_follows_the_linear_closed_loop(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # 1 mrad step: u = Kp*1e-3 = 3 A < I_max, V_motor << V_bus/sqrt3, so the loop is linear
     # except that the plant gain switches between K_DRIVE and K_BACK (0.4 % apart) when the
@@ -157,7 +160,7 @@ def test_small_step_follows_the_linear_closed_loop(
 
 @VERSIONS
 def test_large_step_respects_limits_and_anti_windup(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # 0.4 rad step: current-limited launch, voltage-limited slew at 1.299 rad/s, braking.
     # Without anti-windup the integrator would collect ~0.4 rad * 0.15 s during the slew and
@@ -177,7 +180,7 @@ def test_large_step_respects_limits_and_anti_windup(
 
 @VERSIONS
 def test_slow_sinusoid_tracking_error_is_small_and_predicted(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # demand A*sin(W t), A = 2 deg, 0.5 Hz, held over each h = 1 ms step (zero-order hold =
     # delay h/2). Steady-state error phasor: E/R = 1 - T(jW)*exp(-jW h/2), with T the closed
@@ -191,7 +194,8 @@ def test_slow_sinusoid_tracking_error_is_small_and_predicted(
     coefficients, *_ = np.linalg.lstsq(basis, run["tracking_error"][late], rcond=None)
     measured = math.hypot(*coefficients)
     s = 1j * omega
-    closed = K_DRIVE * (KP * s + KI) / (s**3 + K_DRIVE * KD * s**2 + K_DRIVE * KP * s + K_DRIVE * KI)
+    k = K_DRIVE
+    closed = k * (KP * s + KI) / (s**3 + k * KD * s**2 + k * KP * s + k * KI)
     predicted = abs(1.0 - closed * np.exp(-s * h / 2.0)) * amplitude
     assert measured == pytest.approx(predicted, rel=0.01)
     assert measured < 0.05 * amplitude
@@ -201,7 +205,9 @@ def test_slow_sinusoid_tracking_error_is_small_and_predicted(
 # ---- energy, integrator and communication step ---------------------------------------------
 
 
-def _energy_run(path: Path, regen: float, dt_max: float = 1e-4) -> dict[str, npt.NDArray[np.float64]]:
+def _energy_run(
+    path: Path, regen: float, dt_max: float = 1e-4
+) -> dict[str, npt.NDArray[np.float64]]:
     # 3 deg, 0.5 Hz demand against a constant 800 N.m hinge moment: the surface alternately
     # drives against the load and is back-driven by it (all four power-flow cases), 4 s.
     return _run(
@@ -213,7 +219,7 @@ def _energy_run(path: Path, regen: float, dt_max: float = 1e-4) -> dict[str, npt
 @VERSIONS
 @pytest.mark.parametrize("regen", [0.0, 1.0], ids=["brake_resistor", "regenerative"])
 def test_energy_is_conserved_to_integrator_accuracy(
-    built_fmus: dict[tuple[str, int], Path], version: int, regen: float
+    built_fmus: FMUs, version: int, regen: float
 ) -> None:
     run = _energy_run(built_fmus[NAME, version], regen)
     phi, phi_dot = run["phi"][-1], run["phi_dot"][-1]
@@ -232,7 +238,7 @@ def test_energy_is_conserved_to_integrator_accuracy(
 
 @VERSIONS
 def test_energy_residual_converges_with_the_internal_step(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # the residual is integration error, not a modelling inconsistency: dt_max/4 shrinks it at
     # least twofold (first order gives 4x)
@@ -246,14 +252,15 @@ def test_energy_residual_converges_with_the_internal_step(
 
 @VERSIONS
 def test_regen_changes_only_the_electrical_side(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     burnt = _energy_run(built_fmus[NAME, version], 0.0)
     returned = _energy_run(built_fmus[NAME, version], 1.0)
     np.testing.assert_array_equal(burnt["phi"], returned["phi"])
     # the energy regen = 1 gives back is exactly what the brake resistor burns with regen = 0
     saved = burnt["E_el"][-1] - returned["E_el"][-1]
-    assert saved == pytest.approx(burnt["E_dissipated"][-1] - returned["E_dissipated"][-1], rel=1e-9)
+    less_dissipated = burnt["E_dissipated"][-1] - returned["E_dissipated"][-1]
+    assert saved == pytest.approx(less_dissipated, rel=1e-9)
     assert saved > 0.1 * burnt["E_el"][-1]
     assert np.min(returned["P_el"]) < 0.0 <= np.min(burnt["P_el"])
 
@@ -263,7 +270,7 @@ def test_regen_changes_only_the_electrical_side(
     ("demand", "tau_load"), [(0.4, 0.0), (0.05, 500.0)], ids=["slew_no_load", "step_under_load"]
 )
 def test_result_is_independent_of_the_communication_step(
-    built_fmus: dict[tuple[str, int], Path], version: int, demand: float, tau_load: float
+    built_fmus: FMUs, version: int, demand: float, tau_load: float
 ) -> None:
     # constant inputs, so the zero-order hold is exact for any h; the substep is
     # h/ceil(h/dt_max) = 0.1 ms for both h = 10 ms and h/4 = 2.5 ms, i.e. the same RK4 grid:
@@ -275,13 +282,15 @@ def test_result_is_independent_of_the_communication_step(
 
 
 @VERSIONS
-def test_internal_step_is_converged(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_internal_step_is_converged(built_fmus: FMUs, version: int) -> None:
     # dt_max = 0.1 ms against 25 us on the slew: the kinks of the current and voltage clamps,
     # the brake law and the gear switch fall inside substeps, where RK4 is locally low order.
     # Measured: 3e-6 rad (1e-5 of the 0.4 rad step) and 0.012 J of 334 J (3.6e-5, mostly the
     # 4 kW launch/braking transitions); allow 2e-5 rad and 1e-4 of E_el.
     default = _run(built_fmus[NAME, version], 0.01, 1.5, lambda _t: 0.4)
-    refined = _run(built_fmus[NAME, version], 0.01, 1.5, lambda _t: 0.4, parameters={"dt_max": 2.5e-5})
+    refined = _run(
+        built_fmus[NAME, version], 0.01, 1.5, lambda _t: 0.4, parameters={"dt_max": 2.5e-5}
+    )
     assert np.max(np.abs(default["phi"] - refined["phi"])) < 2e-5
     assert np.max(np.abs(default["E_el"] - refined["E_el"])) < 1e-4 * refined["E_el"][-1]
 
@@ -291,7 +300,7 @@ def test_internal_step_is_converged(built_fmus: dict[tuple[str, int], Path], ver
 
 @VERSIONS
 def test_inverse_ema_reproduces_the_direct_models_current(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # the seed's point (§3): EMA is EMADirect with inputs and outputs exchanged. Feeding EMA
     # the motion (phi_dot, phi_ddot) the direct model produced, at the same load and voltage,
@@ -315,7 +324,7 @@ def test_inverse_ema_reproduces_the_direct_models_current(
     np.testing.assert_allclose(got[:, 4], direct["V_motor"], rtol=1e-9, atol=1e-9)
 
 
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs) -> None:
     fmi2 = _energy_run(built_fmus[NAME, 2], 0.0)
     fmi3 = _energy_run(built_fmus[NAME, 3], 0.0)
     for name in RECORD:
@@ -324,7 +333,7 @@ def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path]) -> Non
 
 @VERSIONS
 def test_saved_state_replays_the_integration(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         h.set(phi_demand=0.2, tau_load=300.0)
@@ -342,7 +351,7 @@ def test_saved_state_replays_the_integration(
 
 
 @VERSIONS
-def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_parameters_are_used(built_fmus: FMUs, version: int) -> None:
     # I_max = 10 A, phi_start = 0.1: launch from 0.1 rad at k*10 A for 20 ms
     run = _run(
         built_fmus[NAME, version], 0.01, 0.02, lambda _t: 0.5,
@@ -358,22 +367,24 @@ def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: i
 
 @VERSIONS
 def test_bus_collapse_during_a_run_is_an_error(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     fn = "fmi2DoStep" if version == 2 else "fmi3DoStep"
     with Harness(built_fmus[NAME, version], instance_name="ail_direct") as h:
         h.set(phi_demand=0.1)
         h.step(0.01)
         h.set(V_bus=30.0)
-        with pytest.raises(FMUCallError, match=r"ail_direct: input V_bus = 30 V is below V_min = 50 V") as info:
+        message = r"ail_direct: input V_bus = 30 V is below V_min = 50 V"
+        with pytest.raises(FMUCallError, match=message) as info:
             h.step(0.01)
     assert info.value.fmi_function == fn
 
 
 @VERSIONS
-def test_too_many_substeps_is_an_error(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_too_many_substeps_is_an_error(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version], parameters={"dt_max": 1e-6}) as h:
-        with pytest.raises(FMUCallError, match=r"step h = 100 s at t = 0 s needs 100000000 RK4 substeps"):
+        message = r"step h = 100 s at t = 0 s needs 100000000 RK4 substeps"
+        with pytest.raises(FMUCallError, match=message):
             h.step(100.0)
 
 
@@ -381,15 +392,27 @@ def test_too_many_substeps_is_an_error(built_fmus: dict[tuple[str, int], Path], 
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("dt_max", 0.0, r"parameter dt_max \(value reference 36\) = 0 s is invalid: expected a value in \(0, 1\]"),
-        ("R_phase", 0.0, r"parameter R_phase \(value reference 26\) = 0 Ohm is invalid: expected a value in \(0, inf\]"),
-        ("Kp", -1.0, r"parameter Kp \(value reference 31\) = -1 A/rad is invalid: expected a value in \[0, inf\]"),
+        (
+            "dt_max", 0.0,
+            r"parameter dt_max \(value reference 36\) = 0 "
+            r"s is invalid: expected a value in \(0, 1\]",
+        ),
+        (
+            "R_phase", 0.0,
+            r"parameter R_phase \(value reference 26\) = 0 "
+            r"Ohm is invalid: expected a value in \(0, inf\]",
+        ),
+        (
+            "Kp", -1.0,
+            r"parameter Kp \(value reference 31\) = -1 A/rad "
+            r"is invalid: expected a value in \[0, inf\]",
+        ),
         ("I_max", 0.0, r"parameter I_max \(value reference 34\) = 0 A is invalid"),
     ],
     ids=["zero_dt", "zero_resistance", "negative_gain", "zero_current_limit"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
         with Harness(built_fmus[NAME, version], parameters={parameter: value}):
@@ -397,7 +420,7 @@ def test_invalid_parameters_are_refused(
 
 
 @VERSIONS
-def test_state_outputs_cannot_be_set(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_state_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=r"variable phi \(value reference 4\) is an output"):
             h.set(phi=0.3)

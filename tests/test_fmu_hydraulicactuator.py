@@ -1,4 +1,4 @@
-"""HydraulicActuator reference FMU: inverse servo ram through a crank lever (README, DOMAIN.md §1.1).
+"""HydraulicActuator reference FMU: inverse servo ram through a crank lever (DOMAIN.md §1.1).
 
 Expected values are recomputed from the README equations (theta = phi - phi_0):
     x = r*sin(theta), v = r*cos(theta)*phi_dot, a = r*(cos(theta)*phi_ddot - sin(theta)*phi_dot^2)
@@ -21,13 +21,16 @@ from vib.fmu_build import source_root
 
 NAME = "HydraulicActuator"
 VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+FMUs = dict[tuple[str, int], Path]  # the built_fmus fixture: (name, FMI version) -> .fmu
 REL = 1e-12
 PSI = 6894.757293168
 P_NOM = 3000 * PSI
 # A320 aileron defaults, DOMAIN.md §1.1 (FBW A320AileronFactory) and README assumptions
 R_ARM, AREA, Q_LEAK_NOM, M_ROD, J_SURFACE = 0.0525, 22.7e-4, 5.0e-6, 1.5, 2.76
 INPUTS = ("phi", "phi_dot", "phi_ddot", "tau_load", "p_sys")
-OUTPUTS = ("Q", "P_hyd", "F_rod", "v_rod", "x_rod", "a_rod", "F_piston", "dp_load", "P_mech", "Q_leak")
+OUTPUTS = (
+    "Q", "P_hyd", "F_rod", "v_rod", "x_rod", "a_rod", "F_piston", "dp_load", "P_mech", "Q_leak"
+)
 
 
 def _rows() -> list[dict[str, str]]:
@@ -53,11 +56,14 @@ def _formula(
     q = area * abs(v) + q_leak
     return {
         "Q": q, "P_hyd": p_sys * q, "F_rod": f_rod, "v_rod": v, "x_rod": r * s, "a_rod": a,
-        "F_piston": f_piston, "dp_load": f_piston / area, "P_mech": tau_s * phi_dot, "Q_leak": q_leak,
+        "F_piston": f_piston, "dp_load": f_piston / area, "P_mech": tau_s * phi_dot,
+        "Q_leak": q_leak,
     }
 
 
-def _evaluate(path: Path, parameters: dict[str, float] | None = None, **inputs: float) -> dict[str, float]:
+def _evaluate(
+    path: Path, parameters: dict[str, float] | None = None, **inputs: float
+) -> dict[str, float]:
     with Harness(path, parameters=parameters) as h:
         h.set(**inputs)
         return dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True))
@@ -76,20 +82,21 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
     got = _evaluate(built_fmus[NAME, version], **_inputs(row))
     assert got == pytest.approx({k: float(row[k]) for k in OUTPUTS}, rel=REL, abs=1e-15)
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
-    assert _evaluate(built_fmus[NAME, 2], **_inputs(row)) == _evaluate(built_fmus[NAME, 3], **_inputs(row))
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
+    inputs = _inputs(row)
+    assert _evaluate(built_fmus[NAME, 2], **inputs) == _evaluate(built_fmus[NAME, 3], **inputs)
 
 
 @VERSIONS
 def test_defaults_reproduce_the_fbw_aileron_data(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # DOMAIN.md §1.1: 4700 daN at 3000 psi (p*A = 46.95 kN), stall hinge moment ~2.5 kN.m
     # (46.95 kN * 0.0525 m = 2.465 kN.m: dp_load reaches p_sys exactly there), max flow
@@ -101,19 +108,21 @@ def test_defaults_reproduce_the_fbw_aileron_data(
     q_max = 3.302 * 3.785411784e-3 / 60
     fast = _evaluate(built_fmus[NAME, version], phi_dot=math.radians(100.2), p_sys=P_NOM)
     assert fast["Q"] - fast["Q_leak"] == pytest.approx(q_max, rel=1e-3)
-    assert fast["P_hyd"] == pytest.approx(4.4e3, rel=0.01)  # "≈4.3 kW" + 0.1 kW leakage
+    assert fast["P_hyd"] == pytest.approx(4.4e3, rel=0.01)  # "~4.3 kW" + 0.1 kW leakage
 
 
 @VERSIONS
 @pytest.mark.parametrize("phi_deg", [-20.0, 0.0, 12.0, 25.0], ids=["m20", "0", "12", "25"])
 def test_lever_transmits_power_and_flow_ignores_direction(
-    built_fmus: dict[tuple[str, int], Path], version: int, phi_deg: float
+    built_fmus: FMUs, version: int, phi_deg: float
 ) -> None:
     # virtual work through the lever: F_rod*v_rod = tau_s*phi_dot for any angle; the servo
     # valve meters supply flow A*|v| whichever way the rod moves and whatever the load sign.
     phi = math.radians(phi_deg)
     out = _evaluate(built_fmus[NAME, version], phi=phi, phi_dot=0.6, phi_ddot=-3.0, tau_load=900.0)
-    back = _evaluate(built_fmus[NAME, version], phi=phi, phi_dot=-0.6, phi_ddot=-3.0, tau_load=-900.0)
+    back = _evaluate(
+        built_fmus[NAME, version], phi=phi, phi_dot=-0.6, phi_ddot=-3.0, tau_load=-900.0
+    )
     assert out["F_rod"] * out["v_rod"] == pytest.approx(out["P_mech"], rel=1e-12)
     assert back["Q"] == pytest.approx(out["Q"], rel=REL)
     assert out["P_hyd"] > 0.0 and back["P_hyd"] > 0.0
@@ -121,7 +130,7 @@ def test_lever_transmits_power_and_flow_ignores_direction(
 
 
 @VERSIONS
-def test_rod_kinematics_are_derivatives(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_rod_kinematics_are_derivatives(built_fmus: FMUs, version: int) -> None:
     # phi(t) = A*sin(w t): central differences of x_rod and v_rod along the trajectory equal
     # v_rod and a_rod to O(dt^2) = (1e-4)^2 * w^3 ~ 1e-7 relative.
     amplitude, w, t, dt = 0.4, 3.0, 0.37, 1e-4
@@ -129,7 +138,8 @@ def test_rod_kinematics_are_derivatives(built_fmus: dict[tuple[str, int], Path],
     def at(time: float) -> dict[str, float]:
         return _evaluate(
             built_fmus[NAME, version], phi=amplitude * math.sin(w * time),
-            phi_dot=amplitude * w * math.cos(w * time), phi_ddot=-amplitude * w * w * math.sin(w * time),
+            phi_dot=amplitude * w * math.cos(w * time),
+            phi_ddot=-amplitude * w * w * math.sin(w * time),
         )
 
     before, now, after = at(t - dt), at(t), at(t + dt)
@@ -138,17 +148,21 @@ def test_rod_kinematics_are_derivatives(built_fmus: dict[tuple[str, int], Path],
 
 
 @VERSIONS
-def test_other_installations_by_parameters(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_other_installations_by_parameters(built_fmus: FMUs, version: int) -> None:
     # rudder (DOMAIN.md §1.1: ram diameter 60 mm, arm 0.144 m) and a gear leg whose lever is
     # perpendicular to the rod at mid-swing phi_0 = 40 deg: at phi = 40 deg it behaves like the
     # neutral position.
     rudder = {"r_arm": 0.144, "A_piston": math.pi * 0.060**2 / 4}
     got = _evaluate(built_fmus[NAME, version], rudder, phi=0.1, phi_dot=0.3, tau_load=3000.0)
     assert got == pytest.approx(
-        _formula(0.1, 0.3, 0.0, 3000.0, P_NOM, r=0.144, area=math.pi * 0.060**2 / 4), rel=REL, abs=1e-15
+        _formula(0.1, 0.3, 0.0, 3000.0, P_NOM, r=0.144, area=math.pi * 0.060**2 / 4),
+        rel=REL,
+        abs=1e-15,
     )
     leg = {"phi_0": math.radians(40.0)}
-    mid = _evaluate(built_fmus[NAME, version], leg, phi=math.radians(40.0), phi_dot=0.2, tau_load=500.0)
+    mid = _evaluate(
+        built_fmus[NAME, version], leg, phi=math.radians(40.0), phi_dot=0.2, tau_load=500.0
+    )
     neutral = _evaluate(built_fmus[NAME, version], phi=0.0, phi_dot=0.2, tau_load=500.0)
     assert mid == pytest.approx(neutral, rel=1e-12, abs=1e-15)
 
@@ -157,13 +171,21 @@ def test_other_installations_by_parameters(built_fmus: dict[tuple[str, int], Pat
 @pytest.mark.parametrize(
     ("inputs", "message"),
     [
-        ({"phi": 1.5}, r"ail_act: input phi = 1\.5 rad is 1\.5 rad from phi_0 = 0 rad, beyond phi_max = 1\.39626 rad"),
-        ({"p_sys": -1e5}, r"ail_act: input p_sys = -100000 Pa is negative: expected a gauge pressure >= 0"),
+        (
+            {"phi": 1.5},
+            r"ail_act: input phi = 1\.5 rad is 1\.5 rad from "
+            r"phi_0 = 0 rad, beyond phi_max = 1\.39626 rad",
+        ),
+        (
+            {"p_sys": -1e5},
+            r"ail_act: input p_sys = -100000 Pa is "
+            r"negative: expected a gauge pressure >= 0",
+        ),
     ],
     ids=["beyond_lever_range", "negative_pressure"],
 )
 def test_invalid_operating_points_are_errors(
-    built_fmus: dict[tuple[str, int], Path], version: int, inputs: dict[str, float], message: str
+    built_fmus: FMUs, version: int, inputs: dict[str, float], message: str
 ) -> None:
     with Harness(built_fmus[NAME, version], instance_name="ail_act") as h:
         h.set(**inputs)
@@ -175,14 +197,22 @@ def test_invalid_operating_points_are_errors(
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("r_arm", 0.0, r"parameter r_arm \(value reference 16\) = 0 m is invalid: expected a value in \(0, inf\]"),
-        ("phi_max", 1.6, r"parameter phi_max \(value reference 23\) = 1\.6 rad is invalid: expected a value in \(0, 1\.5\]"),
+        (
+            "r_arm", 0.0,
+            r"parameter r_arm \(value reference 16\) = 0 "
+            r"m is invalid: expected a value in \(0, inf\]",
+        ),
+        (
+            "phi_max", 1.6,
+            r"parameter phi_max \(value reference 23\) = 1\.6 "
+            r"rad is invalid: expected a value in \(0, 1\.5\]",
+        ),
         ("A_piston", -1e-3, r"parameter A_piston \(value reference 17\) = -0\.001 m2 is invalid"),
     ],
     ids=["zero_arm", "lever_range_past_90deg", "negative_area"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
         with Harness(built_fmus[NAME, version], parameters={parameter: value}):
@@ -190,7 +220,7 @@ def test_invalid_parameters_are_refused(
 
 
 @VERSIONS
-def test_outputs_cannot_be_set(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=r"variable Q \(value reference 6\) is an output"):
             h.set(Q=1e-4)

@@ -20,6 +20,7 @@ from vib.fmu_build import source_root
 
 NAME = "HydraulicPump"
 VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
+FMUs = dict[tuple[str, int], Path]  # the built_fmus fixture: (name, FMI version) -> .fmu
 REL = 1e-12
 PSI = 6894.757293168  # Pa
 P_NOM = 3000 * PSI  # DOMAIN.md §2.1
@@ -51,7 +52,9 @@ def _formula(q: float, omega: float) -> dict[str, float]:
     }
 
 
-def _evaluate(path: Path, parameters: dict[str, float] | None = None, **inputs: float) -> dict[str, float]:
+def _evaluate(
+    path: Path, parameters: dict[str, float] | None = None, **inputs: float
+) -> dict[str, float]:
     with Harness(path, parameters=parameters) as h:
         h.set(**inputs)
         return dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True))
@@ -66,21 +69,22 @@ def test_reference_csv_matches_formula(row: dict[str, str]) -> None:
 @VERSIONS
 @CASES
 def test_outputs_match_reference_points(
-    built_fmus: dict[tuple[str, int], Path], version: int, row: dict[str, str]
+    built_fmus: FMUs, version: int, row: dict[str, str]
 ) -> None:
-    got = _evaluate(built_fmus[NAME, version], Q_demand=float(row["Q_demand"]), omega=float(row["omega"]))
+    inputs = {"Q_demand": float(row["Q_demand"]), "omega": float(row["omega"])}
+    got = _evaluate(built_fmus[NAME, version], **inputs)
     assert got == pytest.approx({k: float(row[k]) for k in OUTPUTS}, rel=REL, abs=1e-15)
 
 
 @CASES
-def test_fmi2_and_fmi3_identical(built_fmus: dict[tuple[str, int], Path], row: dict[str, str]) -> None:
+def test_fmi2_and_fmi3_identical(built_fmus: FMUs, row: dict[str, str]) -> None:
     inputs = {"Q_demand": float(row["Q_demand"]), "omega": float(row["omega"])}
     assert _evaluate(built_fmus[NAME, 2], **inputs) == _evaluate(built_fmus[NAME, 3], **inputs)
 
 
 @VERSIONS
 def test_zero_flow_drag_and_rated_efficiency_match_domain(
-    built_fmus: dict[tuple[str, int], Path], version: int
+    built_fmus: FMUs, version: int
 ) -> None:
     # DOMAIN.md §2.3: case drain 1-2 L/min at 207 bar is 0.5-1 kW, "plus mechanical losses";
     # overall efficiency 0.85-0.9 at rated flow, falling steeply at low flow.
@@ -106,7 +110,7 @@ def test_zero_flow_drag_and_rated_efficiency_match_domain(
 
 
 @VERSIONS
-def test_loss_decomposition_and_torque(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_loss_decomposition_and_torque(built_fmus: FMUs, version: int) -> None:
     # P_loss = p*Q_case (volumetric) + p*(Q + Q_case)*(1/eta_mech - 1) (torque) + tau_drag*w
     q, omega = 1.2e-3, 300.0
     got = _evaluate(built_fmus[NAME, version], Q_demand=q, omega=omega)
@@ -119,7 +123,7 @@ def test_loss_decomposition_and_torque(built_fmus: dict[tuple[str, int], Path], 
 
 
 @VERSIONS
-def test_compensator_droop_and_stroke(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_compensator_droop_and_stroke(built_fmus: FMUs, version: int) -> None:
     # linear droop: p(0) = 3000 psi, p(Q_rated) = 2850 psi, p(Q_rated/2) = 2925 psi; pressure
     # does not depend on speed, stroke scales with 1/omega
     fast = _evaluate(built_fmus[NAME, version], Q_demand=Q_RATED / 2, omega=OMEGA_100)
@@ -134,10 +138,12 @@ def test_compensator_droop_and_stroke(built_fmus: dict[tuple[str, int], Path], v
 
 
 @VERSIONS
-def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: int) -> None:
+def test_parameters_are_used(built_fmus: FMUs, version: int) -> None:
     # a B787-like 5000 psi system (DOMAIN.md §2.2) with a stiff compensator and no drag:
     # P_shaft = p*(Q + Q_case)/eta_mech exactly
-    params = {"p_nom": 5000 * PSI, "dp_droop": 0.0, "tau_drag": 0.0, "eta_mech": 0.95, "Q_case_nom": 0.0}
+    params = {
+        "p_nom": 5000 * PSI, "dp_droop": 0.0, "tau_drag": 0.0, "eta_mech": 0.95, "Q_case_nom": 0.0
+    }
     got = _evaluate(built_fmus[NAME, version], params, Q_demand=1e-3, omega=OMEGA_100)
     assert got["p_sys"] == 5000 * PSI
     assert got["P_shaft"] == pytest.approx(5000 * PSI * 1e-3 / 0.95, rel=REL)
@@ -148,12 +154,16 @@ def test_parameters_are_used(built_fmus: dict[tuple[str, int], Path], version: i
     ("inputs", "message"),
     [
         ({"omega": 5.0}, r"pump_G: input omega = 5 rad/s is below omega_min = 10 rad/s"),
-        ({"Q_demand": -1e-4}, r"pump_G: input Q_demand = -0\.0001 m3/s is negative: a pump only delivers flow"),
+        (
+            {"Q_demand": -1e-4},
+            r"pump_G: input Q_demand = -0\.0001 m3/s "
+            r"is negative: a pump only delivers flow",
+        ),
     ],
     ids=["engine_stopped", "negative_flow"],
 )
 def test_invalid_operating_points_are_errors(
-    built_fmus: dict[tuple[str, int], Path], version: int, inputs: dict[str, float], message: str
+    built_fmus: FMUs, version: int, inputs: dict[str, float], message: str
 ) -> None:
     with Harness(built_fmus[NAME, version], instance_name="pump_G") as h:
         h.set(**inputs)
@@ -166,14 +176,22 @@ def test_invalid_operating_points_are_errors(
 @pytest.mark.parametrize(
     ("parameter", "value", "message"),
     [
-        ("eta_mech", 0.0, r"parameter eta_mech \(value reference 16\) = 0 is invalid: expected a value in \(0, 1\]"),
+        (
+            "eta_mech", 0.0,
+            r"parameter eta_mech \(value reference 16\) = "
+            r"0 is invalid: expected a value in \(0, 1\]",
+        ),
         ("Q_rated", -1.0, r"parameter Q_rated \(value reference 13\) = -1 m3/s is invalid"),
-        ("tau_drag", -2.0, r"parameter tau_drag \(value reference 17\) = -2 N\.m is invalid: expected a value in \[0, inf\]"),
+        (
+            "tau_drag", -2.0,
+            r"parameter tau_drag \(value reference 17\) = -2 "
+            r"N\.m is invalid: expected a value in \[0, inf\]",
+        ),
     ],
     ids=["zero_efficiency", "negative_rated_flow", "negative_drag"],
 )
 def test_invalid_parameters_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, parameter: str, value: float, message: str
+    built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
         with Harness(built_fmus[NAME, version], parameters={parameter: value}):
@@ -190,7 +208,7 @@ def test_invalid_parameters_are_refused(
     ids=["output", "parameter_after_init"],
 )
 def test_invalid_sets_after_init_are_refused(
-    built_fmus: dict[tuple[str, int], Path], version: int, variable: str, message: str
+    built_fmus: FMUs, version: int, variable: str, message: str
 ) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=message):
