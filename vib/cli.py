@@ -80,9 +80,14 @@ def _format_criteria(summary: dict[str, object]) -> str:
 def _cmd_run(args: argparse.Namespace) -> int:
     from vib.simulation import run_to_folder
 
+    from vib.manifest import load_architecture
+
     out = args.out or Path("runs") / Path(args.manifest).stem
+    arch = load_architecture(args.manifest)
+    if args.fmi_version:
+        arch = arch.with_fmi_version(args.fmi_version)
     result, summary = run_to_folder(
-        args.manifest, out, profile=args.profile, force=args.force,
+        arch, out, profile=args.profile, force=args.force,
         start=args.start, stop=args.stop, step=args.step,
     )
     print(f"{result.architecture.name}: {result.n_steps} steps in {result.wall_time:.2f} s -> {out}")
@@ -197,6 +202,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--start", type=float, default=None, help="start time [s]")
     p.add_argument("--stop", type=float, default=None, help="stop time [s]")
     p.add_argument("--step", type=float, default=None, help="communication step [s]")
+    p.add_argument("--fmi-version", type=int, choices=(2, 3), default=None,
+                   help="build and use the reference FMUs for this FMI version (default 2)")
     p.set_defaults(handler=_cmd_run)
 
     p = sub.add_parser("compare", help="run and compare architectures x profiles (x parameter sets)")

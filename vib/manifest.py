@@ -310,6 +310,14 @@ class Architecture:
         text = json.dumps(self.canonical(), sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()
 
+    def with_fmi_version(self, version: int) -> Architecture:
+        """Return a copy whose reference-FMU components use FMI ``version`` (2 or 3)."""
+        components = {
+            name: decl.model_copy(update={"fmi_version": version}) if self.fmu_paths[name] is None else decl
+            for name, decl in self.components.items()
+        }
+        return _replace(self, components=components)
+
     def with_parameters(self, overrides: Mapping[str, Scalar]) -> Architecture:
         """Return a copy with ``component.parameter`` start values overridden."""
         components = dict(self.components)
