@@ -356,3 +356,25 @@ def test_long_haul_is_generated_on_demand(gen: ModuleType, tmp_path: Path) -> No
     assert not (PROFILES / "long_haul.parquet").exists() or "long_haul.parquet" in (
         PROFILES / ".gitignore"
     ).read_text()
+
+
+# --------------------------------------------------------------------------------------
+# Plots (vib.report.plot_profile)
+
+
+def test_plot_profile_writes_a_png_and_refuses_to_overwrite(seed: Profile, tmp_path: Path) -> None:
+    from vib.errors import ProfileError, ReportError
+    from vib.report import plot_profile
+
+    out = tmp_path / "figs" / "seed.png"
+    assert plot_profile(seed, out, channels=["aileron_angle", "spool_speed"]) == out
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ReportError, match=r"seed\.png: file exists \(pass overwrite=True"):
+        plot_profile(seed, out)
+    before = out.stat().st_size
+    plot_profile(seed, out, overwrite=True)  # all channels: a taller figure
+    assert out.stat().st_size != before
+    with pytest.raises(ProfileError, match=r"seed_example\.csv: unknown channel 'aileron_angel' "
+                       r"\(did you mean 'aileron_angle'"):  # fmt: skip
+        plot_profile(seed, tmp_path / "x.png", channels=["aileron_angel"])
+    assert not (tmp_path / "x.png").exists()

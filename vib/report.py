@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from vib.errors import ReportError
 from vib.profile import Profile
@@ -21,7 +22,10 @@ __all__ = ["plot_profile"]
 _MAX_POINTS = 20000  # per line; longer series are drawn as a min/max envelope per bin
 
 
-def _envelope(times: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+FloatArray = npt.NDArray[np.float64]
+
+
+def _envelope(times: FloatArray, values: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Downsample to at most _MAX_POINTS points keeping each bin's minimum and maximum."""
     if times.size <= _MAX_POINTS:
         return times, values
