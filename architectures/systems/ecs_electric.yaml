@@ -1,0 +1,52 @@
+# Environmental control, more-electric (B787-like, Sinnett, Boeing AERO Q4 2007, DOMAIN.md
+# §4.3 [V]): two electric cabin air compressors (ram air compressed to the low-pressure pack
+# inlet), one per bus, each delivering half of the profile's cabin_air_demand
+# (DOMAIN.md §4.1). ElectricECS defaults reproduce DOMAIN.md §4.3's table (69 kW per A320-size
+# pack at FL370 M0.78): eta_c 0.80, eta_motor 0.95, eta_inv 0.97, ram recovery 0.9,
+# pack inlet 1.0 bar. No bleed is drawn; the ram-inlet drag of §5.2 is not modelled.
+# Consumer interface: the same ports as flight_controls_hydraulic.yaml; unused ones are
+# empty nodes (sum 0).
+system: ecs_electric
+description: 2 electric cabin air compressors, one per bus (B787-like, DOMAIN.md §4.3)
+components:
+  cac_1: {fmu: ElectricECS, description: cabin air compressor 1 on bus 1}
+  cac_2: {fmu: ElectricECS, description: cabin air compressor 2 on bus 2}
+nodes:
+  V_1: {domain: electric, unit: V, description: bus 1 voltage (fed by the template)}
+  V_2: {domain: electric, unit: V}
+  I_1: {domain: electric, unit: A, inputs: [cac_1.I_bus]}
+  I_2: {domain: electric, unit: A, inputs: [cac_2.I_bus]}
+  p_1: {domain: hydraulic, unit: Pa, description: not used (no hydraulic consumer here)}
+  p_2: {domain: hydraulic, unit: Pa}
+  Q_1: {domain: hydraulic, unit: m3/s}
+  Q_2: {domain: hydraulic, unit: m3/s}
+  mdot_bleed_1: {domain: pneumatic, unit: kg/s, description: not used (no bleed)}
+  mdot_bleed_2: {domain: pneumatic, unit: kg/s}
+  P_pneu_1: {domain: pneumatic, unit: W}
+  P_pneu_2: {domain: pneumatic, unit: W}
+connections:
+  - V_1 -> cac_1.V_bus
+  - V_2 -> cac_2.V_bus
+inputs:
+  - {channel: cabin_air_demand, to: cac_1.mdot_demand, gain: 0.5}
+  - {channel: cabin_air_demand, to: cac_2.mdot_demand, gain: 0.5}
+  - {channel: altitude, to: cac_1.altitude}      # ft, converted to m
+  - {channel: altitude, to: cac_2.altitude}
+  # The interpolating spline of the profile's mach rings to about -6e-17 where the data is
+  # exactly 0 on the ground, and ElectricECS refuses Mach < 0; an offset of 1e-9 keeps the
+  # input inside [0, 1] and changes the compressor power by less than 1e-15 relative.
+  - {channel: mach, to: cac_1.mach, offset: 1.0e-9}
+  - {channel: mach, to: cac_2.mach, offset: 1.0e-9}
+ports:
+  V_1: V_1
+  V_2: V_2
+  I_1: I_1
+  I_2: I_2
+  p_1: p_1
+  p_2: p_2
+  Q_1: Q_1
+  Q_2: Q_2
+  mdot_bleed_1: mdot_bleed_1
+  mdot_bleed_2: mdot_bleed_2
+  P_pneu_1: P_pneu_1
+  P_pneu_2: P_pneu_2
