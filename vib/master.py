@@ -24,7 +24,7 @@ import time as _time
 from collections.abc import Callable, Mapping, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -319,6 +319,7 @@ def simulate_wired(
     decimation: int | None = None,
     progress: Callable[[float], None] | None = None,
     tracker: Any = None,
+    engine: Literal["auto", "native", "python"] = "auto",
 ) -> RunResult:
     """Run the co-simulation of a wired system on a grid.
 
@@ -341,12 +342,22 @@ def simulate_wired(
         Optional object whose ``instance`` attribute is set to the component index before
         every FMU call and ``time`` to t_k at every communication point (for crash reports
         from an isolated child process).
+    engine
+        ``"python"``: this module's reference implementation; ``"native"``: the C kernel of
+        :mod:`vib.kernel` (same results; a VibError if it cannot run); ``"auto"``: native
+        when every component is an FMU, the loop method is newton, no tracker is given and
+        the kernel compiles, else Python.
 
     Raises
     ------
     FMUCallError, StepDiscardedError, AlgebraicLoopError
         With the instance, time and the FMU's last log message.
     """
+    if engine != "python":
+        from vib.kernel import simulate_native
+
+        return simulate_native(wired, profile, grid, factory=factory, decimation=decimation,
+                               progress=progress, tracker=tracker, engine=engine)
     factory = factory or _FMUFactory()
     dec = decimation or wired.architecture.record.decimation
     exchanges = _all_exchanges(wired)

@@ -1,0 +1,494 @@
+"""Native stepping kernel (vib.kernel): same results and same errors as the Python master.
+
+Every case runs the same wired system twice, ``engine="python"`` (the reference
+``vib.master._Runner``) and ``engine="native"``, on the reference FMUs (FMI 2 and FMI 3), and
+checks the physics against hand-derived values.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from fakes import FakeFactory, FakeSpec
+from vib import kernel
+from vib.errors import AlgebraicLoopError, FMUCallError, NonFiniteValueError, VibError
+from vib.fmu import FMUComponent
+from vib.graph import WiredSystem, wire
+from vib.manifest import load_architecture
+from vib.master import Grid, make_grid, simulate_wired
+from vib.record import RunResult
+from vib.simulation import load_components
+from vib.units import Unit, parse_unit
+
+FMI = pytest.mark.parametrize("fmi", [2, 3], ids=["fmi2", "fmi3"])
+
+
+@dataclass
+class Channel:
+    name: str
+    si_unit: Unit
+    continuity: int = 2
+    treatment: str = "interpolate"
+    unit: str = ""
+
+
+@dataclass
+class AnalyticProfile:
+    """Channels given as functions of time (SI): name -> (f, f', f'')."""
+
+    funcs: dict[str, tuple[Callable[..., Any], ...]]
+    units: dict[str, str] = field(default_factory=dict)
+    start: float = 0.0
+    stop: float = 10.0
+    path: Path = Path("analytic-profile")
+
+    @property
+    def channels(self) -> dict[str, Channel]:
+        return {n: Channel(n, parse_unit(self.units.get(n, "1"))) for n in self.funcs}
+
+    def evaluate(self, channel: str, times: Any, derivative: int = 0) -> np.ndarray:
+        t = np.asarray(times, dtype=float)
+        return np.asarray(self.funcs[channel][derivative](t), dtype=float) + 0.0 * t
+
+
+@pytest.fixture
+def build_dir(built_fmus, monkeypatch) -> Path:
+    monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+    return built_fmus.out_dir
+
+
+def system(tmp_path: Path, text: str, fmi: int, profile: AnalyticProfile | None) -> tuple[WiredSystem, Grid]:
+    path = tmp_path / f"arch_{fmi}.yaml"
+    path.write_text(text.replace("FMI", str(fmi)))
+    arch = load_architecture(path)
+    wired = wire(arch, load_components(arch), profile)
+    return wired, make_grid(wired, profile)
+
+
+def both(wired: WiredSystem, grid: Grid, profile: AnalyticProfile | None, **kw: Any) -> tuple[RunResult, RunResult]:
+    python = simulate_wired(wired, profile, grid, engine="python", **kw)
+    native = simulate_wired(wired, profile, grid, engine="native", **kw)
+    return python, native
+
+
+def assert_identical(python: RunResult, native: RunResult) -> None:
+    # bit for bit: the kernel performs the same IEEE operations in the same order
+    assert native.columns == python.columns
+    np.testing.assert_array_equal(native.time, python.time)
+    np.testing.assert_array_equal(native.values, python.values)
+    np.testing.assert_array_equal(native.loop_iterations, python.loop_iterations)
+    np.testing.assert_array_equal(native.loop_residuals, python.loop_residuals)
+    np.testing.assert_array_equal(native.node_residuals, python.node_residuals)
+
+
+def numpy_blas() -> bool:
+    return kernel.kernel_status().blas.startswith("numpy's")
+
+
+# ---------------------------------------------------------------------------------------
+# feed-forward chain
+
+CHAIN = """\
+name: chain
+grid: {start: 0, stop: 2, step: 0.01}
+components:
+  l1: {fmu: ElectricLoad, fmi_version: FMI, unconnected: [V_bus]}
+  l2: {fmu: ElectricLoad, fmi_version: FMI, unconnected: [V_bus]}
+  l3: {fmu: ElectricLoad, fmi_version: FMI, unconnected: [V_bus], parameters: {k_Z: 0.5}}
+  l4: {fmu: ElectricLoad, fmi_version: FMI, unconnected: [V_bus]}
+connections:
+  - l1.P_el -> l2.P_demand
+  - {from: l2.P_el, to: l3.P_demand, gain: 0.9}
+  - {from: l3.P_el, to: l4.P_demand, gain: 0.5, offset: 1000}
+inputs:
+  - {channel: p, to: l1.P_demand}
+"""
+
+POWER = AnalyticProfile({"p": (lambda t: 20e3 + 5e3 * np.sin(3 * t), None, None)}, units={"p": "W"})
+
+
+@FMI
+def test_feed_forward_chain_is_bit_identical(tmp_path, build_dir, fmi: int) -> None:
+    wired, grid = system(tmp_path, CHAIN, fmi, POWER)
+    python, native = both(wired, grid, POWER)
+    assert_identical(python, native)
+    # at V_bus = V_nom = 270 V (the start value) every load passes its demand through:
+    # P_el = P_d ((1 - k_Z) + k_Z (270/270)^2) = P_d, I_bus = P_el / 270 V; the links apply
+    # their gain and offset: P4 = 0.5 * 0.9 * p(t) + 1000 W
+    p = 20e3 + 5e3 * np.sin(3 * native.time)
+    np.testing.assert_array_equal(native.signal("l1.P_el"), p)
+    np.testing.assert_allclose(native.signal("l4.P_el"), 0.5 * (0.9 * p) + 1000.0, rtol=1e-15)
+    np.testing.assert_allclose(native.signal("l4.I_bus"), (0.45 * p + 1000.0) / 270.0, rtol=1e-15)
+    assert len(native.time) == 201
+
+
+@FMI
+def test_decimated_recording_is_the_same_points(tmp_path, build_dir, fmi: int) -> None:
+    wired, grid = system(tmp_path, CHAIN, fmi, POWER)
+    python, native = both(wired, grid, POWER, decimation=7)
+    assert_identical(python, native)
+    # every 7th of the 201 points, and the last one (k = 200) although 200 % 7 != 0
+    np.testing.assert_array_equal(native.time, np.append(np.arange(0, 201, 7), 200) * 0.01)
+
+
+# ---------------------------------------------------------------------------------------
+# algebraic loops
+
+BUS = """\
+name: bus
+grid: {start: 0, stop: 1, step: 0.05}
+solver: {tolerance: 1.0e-12, abs_tolerance: 0}
+components:
+  gen: {fmu: Generator, fmi_version: FMI, unconnected: [omega]}
+  a: {fmu: ElectricLoad, fmi_version: FMI}
+  b: {fmu: ElectricLoad, fmi_version: FMI}
+nodes:
+  bus: {domain: electric, inputs: [a.I_bus, b.I_bus]}
+connections:
+  - bus -> gen.I_load
+  - gen.V_bus -> a.V_bus
+  - gen.V_bus -> b.V_bus
+inputs:
+  - {channel: pa, to: a.P_demand}
+  - {channel: pb, to: b.P_demand}
+"""
+
+BUS_PROFILE = AnalyticProfile(
+    {"pa": (lambda t: 50e3 + 20e3 * t, None, None), "pb": (lambda t: 20e3 + 5e3 * np.cos(t), None, None)},
+    units={"pa": "W", "pb": "W"},
+)
+
+
+@FMI
+def test_generator_bus_loop_is_bit_identical(tmp_path, build_dir, fmi: int) -> None:
+    wired, grid = system(tmp_path, BUS, fmi, BUS_PROFILE)
+    assert [len(lp.tear) for lp in wired.loops] == [1]
+    python, native = both(wired, grid, BUS_PROFILE)
+    assert_identical(python, native)
+    # V = 270 - R I and I = (Pa + Pb)/V (constant-power loads) => V^2 - 270 V + R P = 0,
+    # stable root V = (270 + sqrt(270^2 - 4 R P)) / 2 with R = 0.0243 Ohm
+    t = native.time
+    P = 50e3 + 20e3 * t + 20e3 + 5e3 * np.cos(t)
+    V = (270.0 + np.sqrt(270.0**2 - 4 * 0.0243 * P)) / 2
+    np.testing.assert_allclose(native.signal("gen.V_bus"), V, rtol=1e-12)
+    assert native.loop_iterations.max() >= 1  # the loop is really iterated at every point
+    assert native.node_residuals.max() <= 1e-12 * 300  # |bus - gen.I_load| within the tolerance
+
+
+CROSS = """\
+name: cross
+grid: {start: 0, stop: 1, step: 0.1}
+solver: {tolerance: 1.0e-12, abs_tolerance: 0}
+components:
+  g1: {fmu: Generator, fmi_version: FMI, unconnected: [omega]}
+  g2: {fmu: Generator, fmi_version: FMI, unconnected: [omega]}
+  a: {fmu: ElectricLoad, fmi_version: FMI}
+  b: {fmu: ElectricLoad, fmi_version: FMI}
+  c: {fmu: ElectricLoad, fmi_version: FMI}
+nodes:
+  bus1: {domain: electric, inputs: [a.I_bus, c.I_bus]}
+connections:
+  - bus1 -> g1.I_load
+  - g1.V_bus -> a.V_bus
+  - g1.V_bus -> c.V_bus
+  - b.I_bus -> g2.I_load
+  - g2.V_bus -> b.V_bus
+  - {from: g2.P_el, to: a.P_demand, gain: 0.1, offset: 20000}
+  - {from: g1.P_el, to: b.P_demand, gain: 0.1, offset: 30000}
+inputs:
+  - {channel: pc, to: c.P_demand}
+"""
+
+CROSS_PROFILE = AnalyticProfile({"pc": (lambda t: 10e3 + 10e3 * t, None, None)}, units={"pc": "W"})
+
+
+def cross_expected(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # P1 = Pa + Pc = 0.1 P2 + 20 kW + Pc and P2 = Pb = 0.1 P1 + 30 kW (generator P_el = V I
+    # = the constant-power demand) => P1 = (23 kW + Pc) / 0.99, P2 = 0.1 P1 + 30 kW;
+    # V_i = (270 + sqrt(270^2 - 4 R P_i)) / 2
+    pc = 10e3 + 10e3 * t
+    p1 = (23e3 + pc) / 0.99
+    p2 = 0.1 * p1 + 30e3
+    return tuple((270.0 + np.sqrt(270.0**2 - 4 * 0.0243 * p)) / 2 for p in (p1, p2))  # type: ignore[return-value]
+
+
+@FMI
+def test_loop_with_two_tear_variables(tmp_path, build_dir, fmi: int) -> None:
+    wired, grid = system(tmp_path, CROSS, fmi, CROSS_PROFILE)
+    assert len(wired.loops) == 1 and len(wired.loops[0].tear) >= 2
+    python, native = both(wired, grid, CROSS_PROFILE)
+    if numpy_blas():
+        assert_identical(python, native)  # numpy's own ddot/dgemv/dgesv: same arithmetic
+    else:
+        np.testing.assert_allclose(native.values, python.values, rtol=5e-12)
+    v1, v2 = cross_expected(native.time)
+    np.testing.assert_allclose(native.signal("g1.V_bus"), v1, rtol=1e-11)
+    np.testing.assert_allclose(native.signal("g2.V_bus"), v2, rtol=1e-11)
+
+
+@pytest.fixture
+def plain_c(monkeypatch):
+    """The kernel without numpy's BLAS: its own sums and Gaussian elimination."""
+    kernel._load.cache_clear()
+    monkeypatch.setattr(kernel, "_numpy_blas", lambda: kernel._Blas(None, None, None, "plain C loops"))
+    yield
+    kernel._load.cache_clear()
+
+
+@FMI
+def test_plain_c_loops_agree_within_the_loop_tolerance(tmp_path, build_dir, plain_c, fmi: int) -> None:
+    assert kernel.kernel_status().blas == "plain C loops"
+    wired, grid = system(tmp_path, CROSS, fmi, CROSS_PROFILE)
+    python, native = both(wired, grid, CROSS_PROFILE)
+    # Both solutions pass |r_i| <= rtol |x_i| (rtol = 1e-12, atol = 0). The coupling map has
+    # contraction factor ~0.1 (the cross gains; d(I)/d(I) through the droop is ~1e-4), so
+    # each is within rtol/(1 - 0.1) of the exact fixed point: they differ by < 2.3e-12
+    # relative; nodes differ by rounding (a few ulp). 5e-12 covers both.
+    np.testing.assert_allclose(native.values, python.values, rtol=5e-12, atol=0)
+    np.testing.assert_array_equal(native.time, python.time)
+    v1, _v2 = cross_expected(native.time)
+    np.testing.assert_allclose(native.signal("g1.V_bus"), v1, rtol=1e-11)
+
+
+# ---------------------------------------------------------------------------------------
+# errors: the same exception, the same message, the same fields
+
+
+def same_error(wired: WiredSystem, grid: Grid, profile: Any, kind: type[Exception]) -> Exception:
+    with pytest.raises(kind) as py:
+        simulate_wired(wired, profile, grid, engine="python")
+    with pytest.raises(kind) as nat:
+        simulate_wired(wired, profile, grid, engine="native")
+    assert type(nat.value) is type(py.value)
+    assert str(nat.value) == str(py.value)
+    fields = ("instance", "fmi_function", "status", "time", "fmu", "log", "loop", "residual",
+              "iterations", "variables")
+    for f in fields:
+        assert getattr(nat.value, f, None) == getattr(py.value, f, None), f
+    return nat.value
+
+
+SAG = """\
+name: sag
+grid: {start: 0, stop: 1, step: 0.1}
+components:
+  load: {fmu: ElectricLoad, fmi_version: FMI}
+inputs:
+  - {channel: p, to: load.P_demand}
+  - {channel: v, to: load.V_bus}
+"""
+
+
+@FMI
+def test_fmu_error_mid_run(tmp_path, build_dir, fmi: int) -> None:
+    # the bus voltage collapses to 40 V at t = 0.3 s, below V_min = 50 V: the load's
+    # fmiGetReal/GetFloat64 returns Error at that communication point
+    prof = AnalyticProfile({"p": (lambda t: 1e3 + 0 * t, None, None),
+                            "v": (lambda t: np.where(t < 0.3 - 1e-9, 270.0, 40.0), None, None)},
+                           units={"p": "W", "v": "V"})
+    wired, grid = system(tmp_path, SAG, fmi, prof)
+    err = same_error(wired, grid, prof, FMUCallError)
+    fn = "fmi2GetReal" if fmi == 2 else "fmi3GetFloat64"
+    assert re.match(rf"load \(ElectricLoad.fmu\) at t=0.300000 s: {fn} returned Error; FMU log: "
+                    r'".*V_bus = 40 V is below V_min = 50 V"', str(err)), str(err)
+
+
+STEP_FAIL = """\
+name: stepfail
+grid: {start: 0, stop: 0.1, step: 0.01}
+components:
+  ema: {fmu: EMADirect, fmi_version: FMI, unconnected: allow, parameters: {dt_max: 1.0e-10}}
+"""
+
+
+@FMI
+def test_do_step_error(tmp_path, build_dir, fmi: int) -> None:
+    # h / dt_max = 1e8 RK4 substeps exceeds the FMU's limit of 1e7: doStep returns Error
+    wired, grid = system(tmp_path, STEP_FAIL, fmi, None)
+    err = same_error(wired, grid, None, FMUCallError)
+    fn = "fmi2DoStep" if fmi == 2 else "fmi3DoStep"
+    assert str(err).startswith(f"ema (EMADirect.fmu) at t=0.000000 s: {fn} returned Error; FMU log: ")
+    assert "needs 100000000 RK4 substeps" in str(err)
+
+
+@FMI
+def test_non_converging_loop(tmp_path, build_dir, fmi: int) -> None:
+    # the bus loop needs 2-3 Newton iterations; with max_iterations 1 it must fail loudly
+    text = BUS.replace("abs_tolerance: 0}", "abs_tolerance: 0, max_iterations: 1}")
+    wired, grid = system(tmp_path, text, fmi, BUS_PROFILE)
+    err = same_error(wired, grid, BUS_PROFILE, AlgebraicLoopError)
+    assert re.match(r"algebraic loop \[loop1: a <-> b <-> gen\] at t=0.000000 s did not converge: "
+                    r"residual .* after 1 iterations \(tear variables gen.I_load\)", str(err)), str(err)
+
+
+SELF = """\
+name: self
+grid: {start: 0, stop: 1, step: 0.5}
+components:
+  load: {fmu: ElectricLoad, fmi_version: FMI, unconnected: [V_bus]}
+connections:
+  - {from: load.P_el, to: load.P_demand, offset: 1000}
+"""
+
+
+@FMI
+def test_singular_loop(tmp_path, build_dir, fmi: int) -> None:
+    # P_demand = P_el + 1000 W with P_el = P_demand has no solution: the residual is 1000 W
+    # whatever the guess, the finite-difference Jacobian is exactly 0
+    wired, grid = system(tmp_path, SELF, fmi, None)
+    err = same_error(wired, grid, None, AlgebraicLoopError)
+    assert "residual 1.000e+03 after 0 iterations (singular Jacobian)" in str(err)
+
+
+OVERFLOW = """\
+name: overflow
+grid: {start: 0, stop: 1, step: 0.25}
+components:
+  load: {fmu: ElectricLoad, fmi_version: FMI, parameters: {k_Z: 1.0}}
+inputs:
+  - {channel: p, to: load.P_demand}
+  - {channel: v, to: load.V_bus}
+"""
+
+
+@FMI
+def test_non_finite_value(tmp_path, build_dir, fmi: int) -> None:
+    # impedance load at V = 2 V_nom draws 4 P_d: P_d = 1e308 W from t = 0.5 s overflows to inf
+    prof = AnalyticProfile({"p": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e308), None, None),
+                            "v": (lambda t: 540.0 + 0 * t, None, None)}, units={"p": "W", "v": "V"})
+    wired, grid = system(tmp_path, OVERFLOW, fmi, prof)
+    err = same_error(wired, grid, prof, NonFiniteValueError)
+    assert str(err) == "load at t=0.500000 s: non-finite value(s): load.P_el = inf, load.I_bus = inf"
+
+
+def test_components_are_closed_after_a_kernel_error(tmp_path, build_dir) -> None:
+    made: list[FMUComponent] = []
+
+    def factory(plan, exchanges):
+        comp = FMUComponent(plan.name, plan.info, plan.parameters)
+        made.append(comp)
+        return comp
+
+    wired, grid = system(tmp_path, SELF, 2, None)
+    with pytest.raises(AlgebraicLoopError):
+        simulate_wired(wired, None, grid, factory=factory, engine="native")
+    assert made and all(c._fmu is None for c in made)
+
+
+# ---------------------------------------------------------------------------------------
+# engine choice
+
+
+def test_auto_runs_fmus_natively(tmp_path, build_dir, caplog) -> None:
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    with caplog.at_level(logging.DEBUG, logger="vib.kernel"):
+        auto = simulate_wired(wired, POWER, grid)
+    assert "chain: native engine" in caplog.text
+    assert_identical(simulate_wired(wired, POWER, grid, engine="python"), auto)
+
+
+GAIN = FakeSpec(inputs={"u": ("", 0.0)}, outputs={"y": ("", ["u"])}, parameters={"k": ("", 1.0)},
+                fn=lambda i, p, s, t: {"y": p["k"] * i["u"]})
+FAKES = """\
+name: fakes
+grid: {start: 0, stop: 1, step: 0.25}
+components:
+  a: {fmu: x, parameters: {k: 2.0}, unconnected: allow}
+  b: {fmu: x, parameters: {k: 3.0}}
+connections:
+  - a.y -> b.u
+"""
+
+
+def fake_system(tmp_path: Path) -> tuple[WiredSystem, Grid, FakeFactory]:
+    path = tmp_path / "fakes.yaml"
+    path.write_text(FAKES)
+    factory = FakeFactory({"a": GAIN, "b": GAIN})
+    wired = wire(load_architecture(path), factory.infos(), None)
+    return wired, make_grid(wired, None), factory
+
+
+def test_fakes_run_on_the_python_path_under_auto(tmp_path) -> None:
+    wired, grid, factory = fake_system(tmp_path)
+    auto = simulate_wired(wired, None, grid, factory=factory)
+    wired2, grid2, factory2 = fake_system(tmp_path)
+    python = simulate_wired(wired2, None, grid2, factory=factory2, engine="python")
+    np.testing.assert_array_equal(auto.values, python.values)
+    assert factory.log == factory2.log  # the same calls in the same order, closed once
+    assert all(c.closed for c in factory.instances.values())
+
+
+def test_native_refuses_fakes(tmp_path) -> None:
+    wired, grid, factory = fake_system(tmp_path)
+    with pytest.raises(VibError, match=r"engine 'native' cannot run fakes: component a is a "
+                       r"FakeComponent, not an FMUComponent; use engine 'auto' or 'python'"):
+        simulate_wired(wired, None, grid, factory=factory, engine="native")
+    assert all(c.closed for c in factory.instances.values())
+
+
+class Tracker:
+    def __init__(self) -> None:
+        self.time = math.nan
+        self.instance = -1
+
+
+def test_tracker_selects_the_python_path(tmp_path, build_dir) -> None:
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    tracker = Tracker()
+    simulate_wired(wired, POWER, grid, tracker=tracker)
+    assert tracker.time == 2.0 and tracker.instance == 3  # updated per call: the Python path
+    with pytest.raises(VibError, match=r"engine 'native' cannot run chain: a tracker was given"):
+        simulate_wired(wired, POWER, grid, tracker=Tracker(), engine="native")
+
+
+def test_scipy_loop_methods_select_the_python_path(tmp_path, build_dir) -> None:
+    text = BUS.replace("abs_tolerance: 0}", "abs_tolerance: 0, method: hybr}")
+    wired, grid = system(tmp_path, text, 2, BUS_PROFILE)
+    auto = simulate_wired(wired, BUS_PROFILE, grid)
+    t = auto.time
+    P = 50e3 + 20e3 * t + 20e3 + 5e3 * np.cos(t)
+    np.testing.assert_allclose(auto.signal("gen.V_bus"), (270.0 + np.sqrt(270.0**2 - 4 * 0.0243 * P)) / 2, rtol=1e-12)
+    with pytest.raises(VibError, match=r"engine 'native' cannot run bus: solver method 'hybr' "
+                       r"\(the kernel implements 'newton' only\)"):
+        simulate_wired(wired, BUS_PROFILE, grid, engine="native")
+
+
+def test_unknown_engine(tmp_path, build_dir) -> None:
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    with pytest.raises(VibError, match=r"unknown engine 'fast': expected 'auto', 'native' or 'python'"):
+        simulate_wired(wired, POWER, grid, engine="fast")  # type: ignore[arg-type]
+
+
+def test_without_a_compiler(tmp_path, build_dir, monkeypatch) -> None:
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)  # FMUs resolved while cc is on PATH
+    python = simulate_wired(wired, POWER, grid, engine="python")
+    empty = tmp_path / "empty-bin"
+    empty.mkdir()
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("PATH", str(empty))
+    monkeypatch.setattr(kernel, "kernel_dir", lambda: tmp_path / "kernel-cache")
+    with pytest.raises(VibError, match=r"the native kernel is not available: no C compiler found \(looked for "
+                       r"\$CC, cc, gcc, clang\)"):
+        kernel.load_kernel()
+    assert not kernel.kernel_status().available
+    with pytest.raises(VibError, match=r"engine 'native' cannot run chain: the native kernel is not available"):
+        simulate_wired(wired, POWER, grid, engine="native")
+    auto = simulate_wired(wired, POWER, grid)  # falls back to the Python path
+    np.testing.assert_array_equal(auto.values, python.values)
+
+
+def test_kernel_is_cached_by_source_hash(tmp_path) -> None:
+    first = kernel.build_kernel(tmp_path)
+    mtime = first.stat().st_mtime_ns
+    assert first.parent.parent == tmp_path and first.name == "libvib_kernel.so"
+    assert kernel.build_kernel(tmp_path) == first
+    assert first.stat().st_mtime_ns == mtime  # not rebuilt

@@ -1,0 +1,553 @@
+/*
+ * vib native stepping kernel: executes the master's schedule (vib/graph.py) for a range of
+ * communication points, calling the FMUs through the FMI function pointers that fmpy loaded.
+ *
+ * It is a line-by-line transcription of vib.master._Runner (the reference implementation):
+ *   point k:  values[bind_slots] = chunk[k - chunk_k0]
+ *             run the schedule (Exchange / Transfer / NodeSum / Loop), then the late exchanges
+ *             every value finite, else stop (VK_NONFINITE)
+ *             record (if k is a recorded point), then doStep(t_k, h) of every component
+ *   t_k = t0 + k*h from the integer k (never t += h).
+ * Loops: Newton on the tear variables with a forward-difference Jacobian
+ * (dx_j = 1.49e-8 * max(1, |x_j|)), reused across points and refreshed when the residual
+ * does not halve, Broyden's rank-one update after every step, convergence when
+ * |r_i| <= atol + rtol * max(|x_i|, |x_i + r_i|) for every i.
+ *
+ * Arithmetic is the same as numpy's, operation by operation: compile with
+ * -ffp-contract=off (no fused multiply-add where numpy rounds twice). numpy's `coef @ v`,
+ * `jac @ dx` and `np.linalg.solve` go through its BLAS/LAPACK (cblas_ddot, cblas_dgemv,
+ * dgesv); when vib.kernel finds that library it passes the same routines here, and the
+ * results are bit-identical; otherwise the plain loops below are used (documented tolerance).
+ *
+ * The first FMI status worse than Warning, a non-finite value or a loop failure stops the
+ * run; vk_system.err tells Python where, so that it raises the usual VibError.
+ * No allocation, no global state: every buffer belongs to the caller (numpy arrays).
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "fmi2FunctionTypes.h"
+#include "fmi3FunctionTypes.h"
+
+#if defined(_WIN32)
+#define VK_EXPORT __declspec(dllexport)
+#else
+#define VK_EXPORT __attribute__((visibility("default")))
+#endif
+
+#define VK_ABI_VERSION 1
+
+/* return codes (vk_error.code) */
+enum {
+    VK_OK = 0,
+    VK_FMU_STATUS = 1,     /* an FMI call returned a status > Warning */
+    VK_FMU_TERMINATE = 2,  /* fmi3DoStep asked to terminate the simulation */
+    VK_NONFINITE = 3,      /* a slot is NaN or infinite after the schedule */
+    VK_LOOP_MAXITER = 4,   /* Newton did not converge in max_iter iterations */
+    VK_LOOP_SINGULAR = 5,  /* exactly singular Jacobian */
+    VK_LOOP_NONFINITE = 6  /* non-finite Newton step */
+};
+
+/* which FMI function failed (vk_error.function) */
+enum { VK_FN_SET = 0, VK_FN_GET = 1, VK_FN_STEP = 2 };
+
+/* operation kinds (first word of an op) */
+enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3 };
+
+#define VK_OP_WIDTH 6   /* EXCHANGE: kind comp set_off n_set get_off n_get
+                           TRANSFER: kind n dst_off src_off ab_off -
+                           NODESUM:  kind dst src_off n coef_off -
+                           LOOP:     kind loop - - - - */
+#define VK_LOOP_WIDTH 7 /* n tear_off body_first body_count update_op vec_off jac_off */
+#define VK_NODE_WIDTH 4 /* node_slot dst_off n_targets ab_off */
+
+#define VK_FLAG_INIT 1  /* the point in initialization mode: no recording, no doStep */
+
+typedef void (*vk_fn)(void);
+
+/* ILP64 BLAS / LAPACK as numpy's bundled OpenBLAS exports them */
+typedef double vk_ddot_t(int64_t n, const double *x, int64_t incx, const double *y, int64_t incy);
+typedef void vk_dgemv_t(int order, int trans, int64_t m, int64_t n, double alpha, const double *a,
+                        int64_t lda, const double *x, int64_t incx, double beta, double *y,
+                        int64_t incy);
+typedef void vk_dgesv_t(int64_t *n, int64_t *nrhs, double *a, int64_t *lda, int64_t *ipiv, double *b,
+                        int64_t *ldb, int64_t *info);
+
+#define VK_CBLAS_COL_MAJOR 102
+#define VK_CBLAS_TRANS 112
+
+typedef struct vk_error {
+    int64_t code;
+    int64_t step;       /* communication point k */
+    int64_t op;         /* index of the failing op in vk_system.ops */
+    int64_t component;  /* component index (FMU errors) */
+    int64_t function;   /* VK_FN_* */
+    int64_t status;     /* FMI status returned */
+    int64_t loop;       /* loop index (loop errors) */
+    int64_t iterations; /* Newton iterations done (loop errors) */
+} vk_error;
+
+/* Every field is 8 bytes wide (int64_t, double or a pointer): no padding, and the ctypes
+ * mirror in vib/kernel.py is checked against vk_sizeof_system(). */
+typedef struct vk_system {
+    int64_t n_slots;
+    double *values;
+    /* schedule: ops [0, n_sched) then the late exchanges [n_sched, n_sched + n_late) */
+    int64_t n_sched;
+    int64_t n_late;
+    const int64_t *ops;
+    const int64_t *idx;    /* slot indices */
+    const uint32_t *vrs;   /* value references, parallel to idx for exchanges */
+    const double *coef;    /* transfer gains/offsets, node coefficients */
+    /* components */
+    int64_t n_comps;
+    const int64_t *fmi;    /* 2 or 3 */
+    void *const *inst;     /* fmi2Component / fmi3Instance */
+    const vk_fn *set_fn;   /* fmi2SetReal / fmi3SetFloat64 */
+    const vk_fn *get_fn;   /* fmi2GetReal / fmi3GetFloat64 */
+    const vk_fn *step_fn;  /* fmi2DoStep / fmi3DoStep */
+    /* loops */
+    int64_t n_loops;
+    const int64_t *loops;
+    double *loop_x;        /* persistent guess per loop (the last solution) */
+    double *loop_r;        /* residual at the current iterate */
+    double *loop_jac;      /* persistent Jacobian per loop, row-major */
+    int64_t *loop_has_jac;
+    int64_t *iterations;   /* per loop, at the last solve */
+    double *residuals;     /* per loop, max |r| at the last solve */
+    double *work;          /* scratch: >= 6*max_n + max_n*max_n + max exchange width */
+    int64_t *iwork;        /* scratch: >= max_n (pivots) */
+    double rtol;
+    double atol;
+    int64_t max_iter;
+    vk_fn ddot;            /* NULL: plain loops */
+    vk_fn dgemv;
+    vk_fn dgesv;
+    /* profile bindings */
+    int64_t n_bind;
+    const int64_t *bind_slots;
+    /* recording */
+    int64_t n_rec;
+    const int64_t *rec_k;
+    int64_t n_rec_slots;
+    const int64_t *rec_slots;
+    double *rec_values;      /* n_rec x n_rec_slots */
+    int64_t *rec_iterations; /* n_rec x n_loops */
+    double *rec_residuals;   /* n_rec x n_loops */
+    int64_t n_nodes;
+    const int64_t *nodes;
+    double *rec_node_res;    /* n_rec x n_nodes */
+    int64_t rec_pos;         /* next row to record */
+    /* grid */
+    double t0;
+    double h;
+    int64_t n_steps;
+    vk_error err;
+} vk_system;
+
+VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
+VK_EXPORT int64_t vk_sizeof_system(void) { return (int64_t)sizeof(vk_system); }
+
+static int64_t fail_fmu(vk_system *s, int64_t code, int64_t k, int64_t op, int64_t comp,
+                        int64_t function, int64_t status) {
+    s->err.code = code;
+    s->err.step = k;
+    s->err.op = op;
+    s->err.component = comp;
+    s->err.function = function;
+    s->err.status = status;
+    return code;
+}
+
+static int64_t fail_loop(vk_system *s, int64_t code, int64_t k, int64_t op, int64_t loop,
+                         int64_t iterations) {
+    s->err.code = code;
+    s->err.step = k;
+    s->err.op = op;
+    s->err.loop = loop;
+    s->err.iterations = iterations;
+    return code;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * elementary operations */
+
+static int64_t exchange(vk_system *s, const int64_t *op, int64_t opi, int64_t k, double *buf) {
+    const int64_t c = op[1];
+    const int64_t set_off = op[2], n_set = op[3], get_off = op[4], n_get = op[5];
+    double *values = s->values;
+    void *inst = s->inst[c];
+    int64_t i;
+    int status;
+    if (n_set > 0) {
+        const int64_t *slots = s->idx + set_off;
+        for (i = 0; i < n_set; i++) buf[i] = values[slots[i]];
+        if (s->fmi[c] == 2) {
+            status = ((fmi2SetRealTYPE *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set, buf);
+        } else {
+            status = ((fmi3SetFloat64TYPE *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set,
+                                                          buf, (size_t)n_set);
+        }
+        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_SET, status);
+    }
+    if (n_get > 0) {
+        const int64_t *slots = s->idx + get_off;
+        if (s->fmi[c] == 2) {
+            status = ((fmi2GetRealTYPE *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get, buf);
+        } else {
+            status = ((fmi3GetFloat64TYPE *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get,
+                                                          buf, (size_t)n_get);
+        }
+        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_GET, status);
+        for (i = 0; i < n_get; i++) values[slots[i]] = buf[i];
+    }
+    return VK_OK;
+}
+
+/* values[dst] = a * values[src] + b, all right-hand sides first (numpy semantics) */
+static void transfer(vk_system *s, const int64_t *op, double *buf) {
+    const int64_t n = op[1];
+    const int64_t *dst = s->idx + op[2], *src = s->idx + op[3];
+    const double *a = s->coef + op[4], *b = a + n;
+    double *values = s->values;
+    int64_t i;
+    if (n == 1) {
+        values[dst[0]] = a[0] * values[src[0]] + b[0];
+        return;
+    }
+    for (i = 0; i < n; i++) buf[i] = a[i] * values[src[i]] + b[i];
+    for (i = 0; i < n; i++) values[dst[i]] = buf[i];
+}
+
+/* float(x @ y) as numpy computes it: 0.0 + cblas_ddot(n, x, 1, y, 1) */
+static double dot(const vk_system *s, int64_t n, const double *x, const double *y) {
+    double sum = 0.0;
+    int64_t i;
+    if (n <= 0) return 0.0;
+    if (s->ddot != NULL) return sum + ((vk_ddot_t *)s->ddot)(n, x, 1, y, 1);
+    for (i = 0; i < n; i++) sum += x[i] * y[i];
+    return sum;
+}
+
+static void node_sum(vk_system *s, const int64_t *op, double *buf) {
+    const int64_t n = op[3];
+    const int64_t *src = s->idx + op[2];
+    int64_t i;
+    for (i = 0; i < n; i++) buf[i] = s->values[src[i]];
+    s->values[op[1]] = dot(s, n, s->coef + op[4], buf);
+}
+
+static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
+
+static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, double *buf) {
+    int64_t j;
+    for (j = first; j < first + count; j++) {
+        const int64_t *op = s->ops + j * VK_OP_WIDTH;
+        int64_t rc;
+        switch (op[0]) {
+            case VK_OP_EXCHANGE:
+                rc = exchange(s, op, j, k, buf);
+                if (rc != VK_OK) return rc;
+                break;
+            case VK_OP_TRANSFER:
+                transfer(s, op, buf);
+                break;
+            case VK_OP_NODESUM:
+                node_sum(s, op, buf);
+                break;
+            default:
+                rc = solve_loop(s, op[1], j, k);
+                if (rc != VK_OK) return rc;
+                break;
+        }
+    }
+    return VK_OK;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * algebraic loops (vib.master._Runner.solve_loop, same order of operations) */
+
+typedef struct {
+    int64_t n;
+    const int64_t *tear;
+    int64_t body_first, body_count;
+    const int64_t *update; /* a TRANSFER op */
+    double *xs, *r, *jac;
+    /* scratch */
+    double *x, *rn, *dx, *tmp, *xp, *a, *buf;
+} vk_loop;
+
+/* r = (a * values[src] + b) - x after running the body with values[tear] = x */
+static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double *r, int64_t k) {
+    const int64_t *up = L->update;
+    const int64_t *src = s->idx + up[3];
+    const double *a = s->coef + up[4], *b = a + up[1];
+    int64_t i, rc;
+    for (i = 0; i < L->n; i++) s->values[L->tear[i]] = x[i];
+    rc = run_ops(s, L->body_first, L->body_count, k, L->buf);
+    if (rc != VK_OK) return rc;
+    for (i = 0; i < L->n; i++) {
+        double updated = a[i] * s->values[src[i]] + b[i];
+        r[i] = updated - x[i];
+    }
+    return VK_OK;
+}
+
+/* np.max(np.abs(r)): NaN propagates */
+static double max_abs(const double *r, int64_t n) {
+    double m = fabs(r[0]);
+    int64_t i;
+    if (isnan(m)) return m;
+    for (i = 1; i < n; i++) {
+        double v = fabs(r[i]);
+        if (isnan(v)) return v;
+        if (v > m) m = v;
+    }
+    return m;
+}
+
+static int converged(const vk_system *s, const double *r, const double *x, int64_t n) {
+    int64_t i;
+    for (i = 0; i < n; i++) {
+        double ax = fabs(x[i]), axr = fabs(x[i] + r[i]), m, limit;
+        m = (isnan(ax) || isnan(axr)) ? (double)NAN : (ax >= axr ? ax : axr);
+        limit = s->atol + s->rtol * m;
+        if (!(fabs(r[i]) <= limit)) return 0;
+    }
+    return 1;
+}
+
+/* forward differences, column by column: jac[:, j] = (r(x + dx_j e_j) - r) / dx_j */
+static int64_t jacobian(vk_system *s, const vk_loop *L, const double *x, const double *r, int64_t k) {
+    const int64_t n = L->n;
+    int64_t i, j, rc;
+    for (j = 0; j < n; j++) {
+        double ax = fabs(x[j]);
+        double step = 1.49e-8 * (ax > 1.0 ? ax : 1.0);
+        for (i = 0; i < n; i++) L->xp[i] = x[i];
+        L->xp[j] += step;
+        rc = residual(s, L, L->xp, L->tmp, k);
+        if (rc != VK_OK) return rc;
+        for (i = 0; i < n; i++) L->jac[i * n + j] = (L->tmp[i] - r[i]) / step;
+    }
+    return VK_OK;
+}
+
+/* dx = solve(jac, -r); 1 when exactly singular */
+static int newton_step(vk_system *s, const vk_loop *L, const double *r, double *dx) {
+    const int64_t n = L->n;
+    double *a = L->a;
+    int64_t i, j, c;
+    if (s->dgesv != NULL) {
+        /* what np.linalg.solve does: a column-major copy, then LAPACK dgesv */
+        int64_t nn = n, nrhs = 1, lda = n, ldb = n, info = 0;
+        for (i = 0; i < n; i++)
+            for (j = 0; j < n; j++) a[i + j * n] = L->jac[i * n + j];
+        for (i = 0; i < n; i++) dx[i] = -r[i];
+        ((vk_dgesv_t *)s->dgesv)(&nn, &nrhs, a, &lda, s->iwork, dx, &ldb, &info);
+        return info != 0;
+    }
+    /* Gaussian elimination with partial pivoting, row-major copy */
+    memcpy(a, L->jac, (size_t)(n * n) * sizeof(double));
+    for (i = 0; i < n; i++) dx[i] = -r[i];
+    for (c = 0; c < n; c++) {
+        int64_t p = c;
+        double best = fabs(a[c * n + c]);
+        for (i = c + 1; i < n; i++) {
+            if (fabs(a[i * n + c]) > best) {
+                best = fabs(a[i * n + c]);
+                p = i;
+            }
+        }
+        if (a[p * n + c] == 0.0) return 1;
+        if (p != c) {
+            double t;
+            for (j = 0; j < n; j++) {
+                t = a[c * n + j];
+                a[c * n + j] = a[p * n + j];
+                a[p * n + j] = t;
+            }
+            t = dx[c];
+            dx[c] = dx[p];
+            dx[p] = t;
+        }
+        for (i = c + 1; i < n; i++) {
+            double f = a[i * n + c] / a[c * n + c];
+            for (j = c + 1; j < n; j++) a[i * n + j] -= f * a[c * n + j];
+            dx[i] -= f * dx[c];
+        }
+    }
+    for (i = n - 1; i >= 0; i--) {
+        double v = dx[i];
+        for (j = i + 1; j < n; j++) v -= a[i * n + j] * dx[j];
+        dx[i] = v / a[i * n + i];
+    }
+    return 0;
+}
+
+/* out = jac @ v as numpy computes it (n == 1: a dot product; else cblas_dgemv) */
+static void mat_vec(const vk_system *s, int64_t n, const double *jac, const double *v, double *out) {
+    int64_t i;
+    if (n == 1) {
+        out[0] = dot(s, 1, jac, v);
+        return;
+    }
+    if (s->dgemv != NULL) {
+        ((vk_dgemv_t *)s->dgemv)(VK_CBLAS_COL_MAJOR, VK_CBLAS_TRANS, n, n, 1.0, jac, n, v, 1, 0.0,
+                                 out, 1);
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        int64_t j;
+        double sum = 0.0;
+        for (j = 0; j < n; j++) sum += jac[i * n + j] * v[j];
+        out[i] = sum;
+    }
+}
+
+static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k) {
+    const int64_t *d = s->loops + li * VK_LOOP_WIDTH;
+    vk_loop L;
+    const int64_t n = d[0];
+    int64_t iterations = 0, i, j, rc;
+    int fresh = 0;
+    double prev_norm = (double)INFINITY;
+    double *w = s->work;
+    L.n = n;
+    L.tear = s->idx + d[1];
+    L.body_first = d[2];
+    L.body_count = d[3];
+    L.update = s->ops + d[4] * VK_OP_WIDTH;
+    L.xs = s->loop_x + d[5];
+    L.r = s->loop_r + d[5];
+    L.jac = s->loop_jac + d[6];
+    L.x = w;
+    L.rn = w + n;
+    L.dx = w + 2 * n;
+    L.tmp = w + 3 * n;
+    L.xp = w + 4 * n;
+    L.a = w + 5 * n;
+    L.buf = w + 5 * n + n * n;
+
+    for (i = 0; i < n; i++) L.x[i] = L.xs[i];
+    rc = residual(s, &L, L.x, L.r, k);
+    if (rc != VK_OK) return rc;
+    while (!converged(s, L.r, L.x, n)) {
+        double norm, denom;
+        if (iterations >= s->max_iter) return fail_loop(s, VK_LOOP_MAXITER, k, opi, li, iterations);
+        norm = max_abs(L.r, n);
+        if (!s->loop_has_jac[li] || (iterations > 0 && norm > 0.5 * prev_norm && !fresh)) {
+            rc = jacobian(s, &L, L.x, L.r, k);
+            if (rc != VK_OK) return rc;
+            s->loop_has_jac[li] = 1;
+            fresh = 1;
+        } else {
+            fresh = 0;
+        }
+        prev_norm = norm;
+        if (newton_step(s, &L, L.r, L.dx)) return fail_loop(s, VK_LOOP_SINGULAR, k, opi, li, iterations);
+        for (i = 0; i < n; i++) {
+            if (!isfinite(L.dx[i])) return fail_loop(s, VK_LOOP_NONFINITE, k, opi, li, iterations);
+        }
+        for (i = 0; i < n; i++) L.x[i] = L.x[i] + L.dx[i];
+        rc = residual(s, &L, L.x, L.rn, k);
+        if (rc != VK_OK) return rc;
+        /* Broyden: jac += outer(dr - jac @ dx, dx) / (dx @ dx) */
+        denom = dot(s, n, L.dx, L.dx);
+        if (denom > 0.0) {
+            mat_vec(s, n, L.jac, L.dx, L.tmp);
+            for (i = 0; i < n; i++) {
+                double dr = L.rn[i] - L.r[i];
+                L.tmp[i] = dr - L.tmp[i];
+            }
+            for (i = 0; i < n; i++)
+                for (j = 0; j < n; j++) L.jac[i * n + j] = L.jac[i * n + j] + (L.tmp[i] * L.dx[j]) / denom;
+        }
+        for (i = 0; i < n; i++) L.r[i] = L.rn[i];
+        iterations++;
+    }
+    for (i = 0; i < n; i++) L.xs[i] = L.x[i];
+    s->iterations[li] = iterations;
+    s->residuals[li] = n > 0 ? max_abs(L.r, n) : 0.0;
+    return VK_OK;
+}
+
+/* ---------------------------------------------------------------------------------------
+ * communication points */
+
+static void record(vk_system *s) {
+    const int64_t row = s->rec_pos;
+    const double *v = s->values;
+    int64_t i, j;
+    double *out = s->rec_values + row * s->n_rec_slots;
+    for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    for (i = 0; i < s->n_loops; i++) {
+        s->rec_iterations[row * s->n_loops + i] = s->iterations[i];
+        s->rec_residuals[row * s->n_loops + i] = s->residuals[i];
+    }
+    for (i = 0; i < s->n_nodes; i++) {
+        const int64_t *nd = s->nodes + i * VK_NODE_WIDTH;
+        const double node = v[nd[0]];
+        const int64_t *dst = s->idx + nd[1];
+        const double *ab = s->coef + nd[3];
+        double res = 0.0;
+        for (j = 0; j < nd[2]; j++) {
+            double e = fabs(ab[2 * j] * node + ab[2 * j + 1] - v[dst[j]]);
+            if (e > res) res = e;
+        }
+        s->rec_node_res[row * s->n_nodes + i] = res;
+    }
+    s->rec_pos = row + 1;
+}
+
+static int64_t do_steps(vk_system *s, int64_t k) {
+    const double t = s->t0 + (double)k * s->h;
+    int64_t c;
+    for (c = 0; c < s->n_comps; c++) {
+        int status;
+        if (s->fmi[c] == 2) {
+            status = ((fmi2DoStepTYPE *)s->step_fn[c])(s->inst[c], t, s->h, fmi2True);
+        } else {
+            fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
+            fmi3Float64 last = 0.0;
+            status = ((fmi3DoStepTYPE *)s->step_fn[c])(s->inst[c], t, s->h, fmi3True, &event,
+                                                       &terminate, &early, &last);
+            if (status <= 1 && terminate) return fail_fmu(s, VK_FMU_TERMINATE, k, -1, c, VK_FN_STEP, 3);
+        }
+        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, -1, c, VK_FN_STEP, status);
+    }
+    return VK_OK;
+}
+
+/* Run the communication points k_begin .. k_end-1. chunk holds the profile inputs of the
+ * points chunk_k0, chunk_k0 + 1, ... (n_bind values each, row-major). Returns VK_OK or the
+ * error code (details in s->err). */
+VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const double *chunk,
+                         int64_t chunk_k0, int64_t flags) {
+    double *buf = s->work;
+    int64_t k, i, rc;
+    memset(&s->err, 0, sizeof s->err);
+    for (k = k_begin; k < k_end; k++) {
+        if (s->n_bind > 0) {
+            const double *row = chunk + (k - chunk_k0) * s->n_bind;
+            for (i = 0; i < s->n_bind; i++) s->values[s->bind_slots[i]] = row[i];
+        }
+        rc = run_ops(s, 0, s->n_sched + s->n_late, k, buf);
+        if (rc != VK_OK) return rc;
+        for (i = 0; i < s->n_slots; i++) {
+            if (!isfinite(s->values[i])) {
+                s->err.code = VK_NONFINITE;
+                s->err.step = k;
+                return VK_NONFINITE;
+            }
+        }
+        if (flags & VK_FLAG_INIT) continue;
+        if (s->rec_pos < s->n_rec && s->rec_k[s->rec_pos] == k) record(s);
+        if (k == s->n_steps) break;
+        rc = do_steps(s, k);
+        if (rc != VK_OK) return rc;
+    }
+    return VK_OK;
+}

@@ -1,0 +1,787 @@
+"""Stage 4, native engine: run a :class:`~vib.graph.WiredSystem` in C, chunk by chunk.
+
+The schedule of :mod:`vib.graph` is plain data (slot indices, gains, value references), so a
+small C kernel (``vib/_kernel/vib_kernel.c``) can execute it for every communication point of
+a chunk without returning to Python: profile inputs from the precomputed chunk, set/get/
+doStep through the FMI function pointers fmpy already loaded, transfers, node sums,
+algebraic loops by Newton, the NaN/inf check, recording with decimation. Python evaluates the
+profile per chunk of :data:`vib.master.CHUNK` points (as the Python path does), calls the
+kernel, and turns its error record into the same :class:`~vib.errors.VibError` the Python
+path raises.
+
+:class:`vib.master._Runner` stays the reference implementation; the kernel transcribes it
+operation by operation (compiled with ``-ffp-contract=off``), so results are **bit-identical**
+to the Python path: transfers, nodes, exchanges and the loop solver's arithmetic are the same
+IEEE operations in the same order. numpy's ``coef @ values`` (node sums, ``dx @ dx``),
+``jac @ dx`` and ``np.linalg.solve`` run in numpy's BLAS/LAPACK; the kernel calls the same
+``cblas_ddot`` / ``cblas_dgemv`` / ``dgesv`` when it finds them in numpy's bundled OpenBLAS and
+they pass a bit-identity self-check against numpy (:func:`kernel_status` reports which).
+Without them it uses plain loops (sequential sums, Gaussian elimination with partial
+pivoting); results then differ from the Python path by rounding only: node sums by a few ulp
+of the sum of |terms|, loop solutions by at most the loop tolerance ``atol + rtol*|x|`` (both
+solutions satisfy it), propagated through the FMUs.
+
+Engine choice (``simulate_wired(..., engine=...)``):
+
+* ``"python"``: the reference path;
+* ``"native"``: the kernel, or a :class:`~vib.errors.VibError` saying why it cannot run;
+* ``"auto"`` (default): native when every component is an :class:`~vib.fmu.FMUComponent`
+  (raw FMI function pointers), the loop method is ``newton``, no tracker is given and the
+  kernel compiles; else Python. With a tracker the Python path is used because the kernel does
+  not update Python objects per FMU call (a crash report would name the wrong instance).
+
+The kernel is compiled at first use with the machine's C compiler and fmpy's FMI headers
+(the same machinery as the reference FMUs, :mod:`vib.fmu_build`) into
+``<build dir>/kernel/<source hash>/``, written atomically; no compiler means the Python path
+under ``"auto"`` and a clear error under ``"native"``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import json
+import logging
+import os
+import shlex
+import subprocess
+import tempfile
+import time as _time
+from collections.abc import Callable, Mapping, Sequence
+from contextlib import ExitStack
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from vib.errors import (
+    AlgebraicLoopError,
+    FMUBuildError,
+    ManifestError,
+    Problem,
+    VibError,
+)
+from vib.fmu import FMUComponent
+from vib.graph import ComponentPlan, Exchange, Loop, NodeSum, Transfer, WiredSystem
+from vib.master import (
+    CHUNK,
+    ComponentFactory,
+    Grid,
+    ProfileLike,
+    _all_exchanges,
+    _check_finite,
+    _FMUFactory,
+    _Runner,
+    simulate_wired,
+)
+from vib.record import RunResult
+
+__all__ = ["Engine", "KernelStatus", "kernel_status", "load_kernel", "simulate_native"]
+
+_log = logging.getLogger(__name__)
+
+Engine = Literal["auto", "native", "python"]
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+_SOURCE = Path(__file__).resolve().parent / "_kernel" / "vib_kernel.c"
+_LIBRARY = "libvib_kernel.so"
+_FLAGS = (
+    "-std=c99",
+    "-O2",
+    "-fPIC",
+    "-shared",
+    "-fvisibility=hidden",
+    "-ffp-contract=off",  # numpy rounds a*x + b twice: no fused multiply-add
+    "-fno-fast-math",
+    "-Wall",
+    "-Wextra",
+    "-Wpedantic",
+    "-Werror",
+)
+_ABI_VERSION = 1
+_OP_WIDTH = 6
+_LOOP_WIDTH = 7
+_NODE_WIDTH = 4
+_FLAG_INIT = 1
+_OP_EXCHANGE, _OP_TRANSFER, _OP_NODESUM, _OP_LOOP = 0, 1, 2, 3
+(_VK_OK, _VK_FMU_STATUS, _VK_FMU_TERMINATE, _VK_NONFINITE, _VK_LOOP_MAXITER, _VK_LOOP_SINGULAR,
+ _VK_LOOP_NONFINITE) = range(7)
+_FN_NAMES = {
+    2: ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"),
+    3: ("fmi3SetFloat64", "fmi3GetFloat64", "fmi3DoStep"),
+}
+
+_p = ctypes.c_void_p
+_i64 = ctypes.c_int64
+_f64 = ctypes.c_double
+
+
+class _Error(ctypes.Structure):
+    _fields_ = [(name, _i64) for name in
+                ("code", "step", "op", "component", "function", "status", "loop", "iterations")]
+
+
+class _System(ctypes.Structure):
+    """Mirror of ``vk_system`` in vib_kernel.c (every field 8 bytes; checked at load)."""
+
+    _fields_ = [
+        ("n_slots", _i64), ("values", _p),
+        ("n_sched", _i64), ("n_late", _i64), ("ops", _p), ("idx", _p), ("vrs", _p), ("coef", _p),
+        ("n_comps", _i64), ("fmi", _p), ("inst", _p), ("set_fn", _p), ("get_fn", _p), ("step_fn", _p),
+        ("n_loops", _i64), ("loops", _p), ("loop_x", _p), ("loop_r", _p), ("loop_jac", _p),
+        ("loop_has_jac", _p), ("iterations", _p), ("residuals", _p), ("work", _p), ("iwork", _p),
+        ("rtol", _f64), ("atol", _f64), ("max_iter", _i64),
+        ("ddot", _p), ("dgemv", _p), ("dgesv", _p),
+        ("n_bind", _i64), ("bind_slots", _p),
+        ("n_rec", _i64), ("rec_k", _p), ("n_rec_slots", _i64), ("rec_slots", _p),
+        ("rec_values", _p), ("rec_iterations", _p), ("rec_residuals", _p),
+        ("n_nodes", _i64), ("nodes", _p), ("rec_node_res", _p), ("rec_pos", _i64),
+        ("t0", _f64), ("h", _f64), ("n_steps", _i64),
+        ("err", _Error),
+    ]
+
+
+# ---------------------------------------------------------------------------------------
+# building and loading
+
+
+def _source_hash() -> str:
+    """Hash of what determines the library: source, flags, fmpy's FMI headers."""
+    from vib.fmu_build import _fmpy_headers
+
+    digest = hashlib.sha256()
+    digest.update(json.dumps(list(_FLAGS)).encode() + b"\0")
+    digest.update(_SOURCE.read_bytes() + b"\0")
+    for header in ("fmi2FunctionTypes.h", "fmi2TypesPlatform.h", "fmi3FunctionTypes.h",
+                   "fmi3PlatformTypes.h"):
+        digest.update((_fmpy_headers() / header).read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+def kernel_dir() -> Path:
+    """Folder holding the compiled kernels: ``<build dir>/kernel`` (see :mod:`vib.fmu_build`)."""
+    from vib.fmu_build import default_build_dir
+
+    return default_build_dir() / "kernel"
+
+
+def build_kernel(out_dir: Path | None = None) -> Path:
+    """Return the compiled kernel, compiling it when its source hash has no library yet.
+
+    Parameters
+    ----------
+    out_dir
+        Cache folder (default :func:`kernel_dir`); the library goes to
+        ``out_dir/<source hash>/libvib_kernel.so``, written atomically.
+
+    Raises
+    ------
+    FMUBuildError
+        No C compiler (and no library compiled before), or a compile error (stderr included).
+    """
+    from vib.fmu_build import _find_compiler, _fmpy_headers
+
+    root = (out_dir if out_dir is not None else kernel_dir()) / _source_hash()[:16]
+    target = root / _LIBRARY
+    if target.is_file():
+        return target
+    compiler = _find_compiler("vib_kernel")
+    root.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{_LIBRARY}.", suffix=".tmp", dir=root)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    command = [*compiler, *_FLAGS, f"-I{_fmpy_headers()}", str(_SOURCE), "-o", str(tmp), "-lm"]
+    _log.info("compiling the native stepping kernel: %s", shlex.join(command))
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, check=False)
+        if result.returncode != 0:
+            detail = (result.stderr or result.stdout).strip()
+            msg = f"compilation failed (exit code {result.returncode}):\n{detail}"
+            raise FMUBuildError("vib_kernel", msg)
+        tmp.replace(target)
+    except OSError as e:
+        raise FMUBuildError("vib_kernel", f"cannot run the C compiler {compiler[0]!r}: {e}") from e
+    finally:
+        tmp.unlink(missing_ok=True)
+    return target
+
+
+@dataclass(frozen=True, slots=True)
+class _Blas:
+    ddot: int | None
+    dgemv: int | None
+    dgesv: int | None
+    source: str
+
+
+@dataclass(frozen=True, slots=True)
+class Kernel:
+    """The loaded kernel library and the BLAS routines it will call."""
+
+    library: Path
+    run: Any  # ctypes function vk_run
+    blas: _Blas
+
+
+@dataclass(frozen=True, slots=True)
+class KernelStatus:
+    """Whether the native engine can run here.
+
+    Attributes
+    ----------
+    available
+        The kernel compiled and loaded.
+    reason
+        Why not, when ``available`` is false.
+    library
+        The compiled library.
+    blas
+        Which BLAS/LAPACK routines the kernel uses, e.g. ``"numpy's scipy_openblas64_
+        (ddot, dgemv, dgesv): bit-identical"``, or ``"plain C loops"``.
+    """
+
+    available: bool
+    reason: str
+    library: Path | None
+    blas: str
+
+
+def _blas_candidates() -> list[Path]:
+    import numpy
+
+    found: list[Path] = []
+    libs = Path(numpy.__file__).resolve().parent.parent / "numpy.libs"
+    if libs.is_dir():
+        found += sorted(p for p in libs.iterdir() if "openblas" in p.name.lower())
+    try:
+        maps = Path("/proc/self/maps").read_text()
+    except OSError:
+        maps = ""
+    for line in maps.splitlines():
+        path = line.split()[-1] if line.split() else ""
+        if "openblas" in path.lower() and path.startswith("/") and Path(path) not in found:
+            found.append(Path(path))
+    return found
+
+
+def _self_check_ddot(fn: Any) -> bool:
+    rng = np.random.default_rng(1234)
+    for n in range(1, 41):
+        x = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
+        y = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
+        got = 0.0 + fn(n, x.ctypes.data, 1, y.ctypes.data, 1)
+        if got != float(x @ y):
+            return False
+    return True
+
+
+def _self_check_dgemv(fn: Any) -> bool:
+    rng = np.random.default_rng(4321)
+    for n in range(2, 9):
+        a = rng.normal(size=(n, n))
+        v = rng.normal(size=n)
+        out = np.empty(n)
+        fn(102, 112, n, n, 1.0, a.ctypes.data, n, v.ctypes.data, 1, 0.0, out.ctypes.data, 1)
+        if not np.array_equal(out, a @ v):
+            return False
+    return True
+
+
+def _self_check_dgesv(fn: Any) -> bool:
+    rng = np.random.default_rng(2468)
+    for n in range(1, 9):
+        a = rng.normal(size=(n, n)) + 3.0 * np.eye(n)
+        b = rng.normal(size=n)
+        af = np.asfortranarray(a).copy(order="F")
+        x = b.copy()
+        ipiv = np.zeros(n, dtype=np.int64)
+        nn, nrhs, lda, ldb, info = (_i64(n), _i64(1), _i64(n), _i64(n), _i64(0))
+        fn(ctypes.byref(nn), ctypes.byref(nrhs), af.ctypes.data, ctypes.byref(lda), ipiv.ctypes.data,
+           x.ctypes.data, ctypes.byref(ldb), ctypes.byref(info))
+        if info.value != 0 or not np.array_equal(x, np.linalg.solve(a, b)):
+            return False
+    return True
+
+
+@functools.lru_cache(maxsize=1)
+def _numpy_blas() -> _Blas:
+    """numpy's own ILP64 BLAS/LAPACK routines, each kept only if it reproduces numpy exactly."""
+    ddot_t = ctypes.CFUNCTYPE(_f64, _i64, _p, _i64, _p, _i64)
+    dgemv_t = ctypes.CFUNCTYPE(None, ctypes.c_int, ctypes.c_int, _i64, _i64, _f64, _p, _i64, _p,
+                               _i64, _f64, _p, _i64)
+    dgesv_t = ctypes.CFUNCTYPE(None, _p, _p, _p, _p, _p, _p, _p, _p)
+    for path in _blas_candidates():
+        try:
+            lib = ctypes.CDLL(str(path))
+        except OSError:
+            continue
+        for prefix, suffix in (("scipy_", "64_"), ("", "64_")):
+            try:
+                addrs = {
+                    name: ctypes.cast(getattr(lib, f"{prefix}{sym}{suffix}"), _p).value
+                    for name, sym in (("ddot", "cblas_ddot"), ("dgemv", "cblas_dgemv"), ("dgesv", "dgesv_"))
+                }
+            except AttributeError:
+                continue
+            ok = {
+                "ddot": _self_check_ddot(ddot_t(addrs["ddot"])),
+                "dgemv": _self_check_dgemv(dgemv_t(addrs["dgemv"])),
+                "dgesv": _self_check_dgesv(dgesv_t(addrs["dgesv"])),
+            }
+            if not any(ok.values()):
+                continue
+            kept = [n for n, good in ok.items() if good]
+            source = f"numpy's {path.name} ({', '.join(kept)}; bit-identical to numpy)"
+            return _Blas(
+                addrs["ddot"] if ok["ddot"] else None,
+                addrs["dgemv"] if ok["dgemv"] else None,
+                addrs["dgesv"] if ok["dgesv"] else None,
+                source,
+            )
+    return _Blas(None, None, None, "plain C loops (numpy's BLAS not found)")
+
+
+@functools.lru_cache(maxsize=4)
+def _load(out_dir: Path) -> Kernel:
+    try:
+        library = build_kernel(out_dir)
+    except FMUBuildError as e:
+        detail = str(e).removeprefix(f"building FMU '{e.component}': ")
+        msg = f"the native kernel is not available: {detail}"
+        raise VibError(msg) from e
+    try:
+        lib = ctypes.CDLL(str(library))
+    except OSError as e:
+        msg = f"the native kernel is not available: cannot load {library}: {e}"
+        raise VibError(msg) from e
+    lib.vk_abi_version.restype = _i64
+    lib.vk_sizeof_system.restype = _i64
+    if lib.vk_abi_version() != _ABI_VERSION or lib.vk_sizeof_system() != ctypes.sizeof(_System):
+        msg = (f"the native kernel is not available: {library} has ABI {lib.vk_abi_version()} / "
+               f"{lib.vk_sizeof_system()} bytes, expected {_ABI_VERSION} / {ctypes.sizeof(_System)}")
+        raise VibError(msg)
+    run = lib.vk_run
+    run.argtypes = [ctypes.POINTER(_System), _i64, _i64, _p, _i64, _i64]
+    run.restype = _i64
+    return Kernel(library, run, _numpy_blas())
+
+
+def load_kernel(out_dir: Path | None = None) -> Kernel:
+    """Compile (first use) and load the kernel (cached per folder).
+
+    Parameters
+    ----------
+    out_dir
+        Cache folder of compiled kernels (default :func:`kernel_dir`).
+
+    Raises
+    ------
+    VibError
+        No C compiler, a compile error, or a library that does not match this module.
+    """
+    return _load((out_dir if out_dir is not None else kernel_dir()).resolve())
+
+
+def kernel_status() -> KernelStatus:
+    """Whether the native engine is available here, and which BLAS it uses."""
+    try:
+        k = load_kernel()
+    except VibError as e:
+        return KernelStatus(False, str(e), None, "")
+    return KernelStatus(True, "", k.library, k.blas.source)
+
+
+# ---------------------------------------------------------------------------------------
+# the schedule as arrays
+
+
+class _Plan:
+    """The schedule flattened into the kernel's arrays (kept alive while the kernel runs)."""
+
+    def __init__(self, wired: WiredSystem, components: Sequence[FMUComponent]) -> None:
+        self.ops: list[list[int]] = []
+        self.idx: list[int] = []
+        self.vrs: list[int] = []
+        self.coef: list[float] = []
+        self.max_width = 1
+        loop_index = {id(lp): i for i, lp in enumerate(wired.loops)}
+        self.components = components
+        top = [*wired.schedule, *wired.late]
+        pending: list[tuple[int, Loop]] = []
+        for op in top:
+            self.ops.append(self._op(op, loop_index))
+            if isinstance(op, Loop):
+                pending.append((len(self.ops) - 1, op))
+        self.n_sched = len(wired.schedule)
+        self.n_late = len(wired.late)
+        loops: list[list[int]] = []
+        vec_off = jac_off = 0
+        self.work_loop = 0
+        for lp in wired.loops:
+            n = len(lp.tear)
+            tear_off = self._ints(lp.tear)
+            body_first = len(self.ops)
+            for b in lp.body:
+                self.ops.append(self._op(b, loop_index))
+            update = len(self.ops)
+            self.ops.append(self._op(lp.update, loop_index))
+            loops.append([n, tear_off, body_first, len(lp.body), update, vec_off, jac_off])
+            vec_off += n
+            jac_off += n * n
+            self.work_loop = max(self.work_loop, 5 * n + n * n)
+        self.loops = np.array(loops, dtype=np.int64).reshape(-1, _LOOP_WIDTH)
+        self.n_vec = vec_off
+        self.n_jac = jac_off
+        self.max_tear = max((len(lp.tear) for lp in wired.loops), default=1)
+
+    def _ints(self, slots: Any) -> int:
+        off = len(self.idx)
+        self.idx += [int(s) for s in slots]
+        self.vrs += [0] * len(slots)
+        return off
+
+    def _exchange_vrs(self, ex: Exchange, names: Sequence[str], slots: Any) -> int:
+        info = self.components[ex.component].info
+        off = len(self.idx)
+        self.idx += [int(s) for s in slots]
+        self.vrs += [info.variables[n].value_reference for n in names]
+        return off
+
+    def _reals(self, *arrays: Any) -> int:
+        off = len(self.coef)
+        for a in arrays:
+            self.coef += [float(v) for v in a]
+        return off
+
+    def _op(self, op: Any, loop_index: Mapping[int, int]) -> list[int]:
+        if isinstance(op, Exchange):
+            set_off = self._exchange_vrs(op, op.set_vars, op.set_slots)
+            get_off = self._exchange_vrs(op, op.get_vars, op.get_slots)
+            self.max_width = max(self.max_width, len(op.set_slots), len(op.get_slots))
+            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots)]
+        if isinstance(op, Transfer):
+            n = len(op.dst)
+            dst = self._ints(op.dst)
+            src = self._ints(op.src)
+            self.max_width = max(self.max_width, n)
+            return [_OP_TRANSFER, n, dst, src, self._reals(op.a, op.b), 0]
+        if isinstance(op, NodeSum):
+            n = len(op.src)
+            self.max_width = max(self.max_width, n)
+            return [_OP_NODESUM, int(op.dst), self._ints(op.src), n, self._reals(op.coef), 0]
+        return [_OP_LOOP, loop_index[id(op)], 0, 0, 0, 0]
+
+
+def _ptr(a: np.ndarray[Any, Any] | None) -> int | None:
+    return None if a is None else int(a.ctypes.data)
+
+
+# ---------------------------------------------------------------------------------------
+# the run
+
+
+class _Reuse:
+    """A factory handing out components that were already created (Python fallback)."""
+
+    def __init__(self, components: Sequence[Any]) -> None:
+        self._by_name = {c.name: c for c in components}
+
+    def __call__(self, plan: ComponentPlan, exchanges: Sequence[Exchange]) -> Any:
+        return self._by_name[plan.name]
+
+
+def _ineligible(components: Sequence[Any]) -> str | None:
+    for comp in components:
+        if not isinstance(comp, FMUComponent):
+            return f"component {comp.name} is a {type(comp).__name__}, not an FMUComponent"
+        if comp.info.major not in (2, 3) or getattr(comp, "_component", None) is None:
+            return f"component {comp.name} has no FMI 2/3 instance"
+    return None
+
+
+def _static_reason(wired: WiredSystem, tracker: Any) -> str | None:
+    method = wired.architecture.solver.method
+    if method != "newton":
+        return f"solver method {method!r} (the kernel implements 'newton' only)"
+    if tracker is not None:
+        return "a tracker was given (the kernel does not update Python objects per FMU call)"
+    return None
+
+
+def simulate_native(
+    wired: WiredSystem,
+    profile: ProfileLike | None,
+    grid: Grid,
+    *,
+    factory: ComponentFactory | None = None,
+    decimation: int | None = None,
+    progress: Callable[[float], None] | None = None,
+    tracker: Any = None,
+    engine: Engine = "auto",
+) -> RunResult:
+    """Run a wired system on the native kernel (``engine="auto"``: or on the Python path).
+
+    Parameters are those of :func:`vib.master.simulate_wired`. ``progress`` is called between
+    chunks of :data:`vib.master.CHUNK` points (at most about once a second).
+
+    Raises
+    ------
+    VibError
+        ``engine="native"`` and the kernel cannot run this system (the reason is given), or
+        an unknown engine.
+    FMUCallError, StepDiscardedError, AlgebraicLoopError, NonFiniteValueError, ManifestError
+        Exactly as :func:`vib.master.simulate_wired` with ``engine="python"``.
+    """
+    if engine not in ("auto", "native"):
+        msg = f"unknown engine {engine!r}: expected 'auto', 'native' or 'python'"
+        raise VibError(msg)
+    name = wired.architecture.name
+
+    def python(fac: ComponentFactory | None) -> RunResult:
+        return simulate_wired(wired, profile, grid, factory=fac, decimation=decimation,
+                              progress=progress, tracker=tracker, engine="python")
+
+    def refuse(reason: str) -> VibError:
+        return VibError(f"engine 'native' cannot run {name}: {reason}; use engine 'auto' or 'python'")
+
+    reason = _static_reason(wired, tracker)
+    if reason is not None:
+        if engine == "native":
+            raise refuse(reason)
+        _log.debug("%s: Python engine: %s", name, reason)
+        return python(factory)
+    if wired.profile_bindings and profile is None:
+        raise ManifestError([Problem("the architecture binds profile channels but no profile was given",
+                                     path=str(wired.architecture.path))])
+
+    wall0 = _time.perf_counter()
+    fac = factory or _FMUFactory()
+    by_comp: dict[int, list[Exchange]] = {}
+    for ex in _all_exchanges(wired):
+        by_comp.setdefault(ex.component, []).append(ex)
+    with ExitStack() as stack:
+        components: list[Any] = []
+        for ci, plan in enumerate(wired.components):
+            comp = fac(plan, by_comp.get(ci, []))
+            stack.callback(comp.close)
+            components.append(comp)
+        reason = _ineligible(components)
+        kernel: Kernel | None = None
+        if reason is None:
+            try:
+                kernel = load_kernel()
+            except VibError as e:
+                reason = str(e)
+        if reason is not None or kernel is None:
+            assert reason is not None
+            if engine == "native":
+                raise refuse(reason)
+            _log.debug("%s: Python engine: %s", name, reason)
+            stack.pop_all()  # the Python path closes them
+            return python(_Reuse(components))
+        _log.debug("%s: native engine (%d steps, BLAS: %s)", name, grid.n_steps, kernel.blas.source)
+        result = _run(kernel, wired, profile, grid, components, decimation, progress)
+    return _with_wall(result, _time.perf_counter() - wall0)
+
+
+def _with_wall(result: RunResult, wall: float) -> RunResult:
+    from dataclasses import replace
+
+    return replace(result, wall_time=wall)
+
+
+def _run(
+    kernel: Kernel,
+    wired: WiredSystem,
+    profile: ProfileLike | None,
+    grid: Grid,
+    components: Sequence[FMUComponent],
+    decimation: int | None,
+    progress: Callable[[float], None] | None,
+) -> RunResult:
+    dec = decimation or wired.architecture.record.decimation
+    n = grid.n_steps
+    rec_k = np.arange(0, n + 1, dec, dtype=np.int64)
+    if rec_k[-1] != n:
+        rec_k = np.append(rec_k, np.int64(n))
+    n_rec = len(rec_k)
+    slots = np.ascontiguousarray(wired.record_slots, dtype=np.int64)
+    n_loops = len(wired.loops)
+    data = np.empty((n_rec, len(slots)))
+    loop_iter = np.zeros((n_rec, n_loops), dtype=np.int64)
+    loop_res = np.zeros((n_rec, n_loops))
+    node_names = tuple(wired.node_targets)
+    node_res = np.zeros((n_rec, len(node_names)))
+    bindings = wired.profile_bindings
+    bind_slots = np.array([b.slot for b in bindings], dtype=np.int64)
+    bind_a = np.array([b.a for b in bindings])
+    bind_b = np.array([b.b for b in bindings])
+
+    plan = _Plan(wired, components)
+    node_rows: list[list[int]] = []
+    for nm in node_names:
+        targets = wired.node_targets[nm]
+        dst_off = plan._ints([d for d, _a, _b in targets])
+        ab_off = plan._reals([v for _d, a, b in targets for v in (a, b)])
+        node_rows.append([wired.node_slots[nm], dst_off, len(targets), ab_off])
+    nodes = np.array(node_rows, dtype=np.int64).reshape(-1, _NODE_WIDTH)
+    ops = np.array(plan.ops, dtype=np.int64).reshape(-1, _OP_WIDTH)
+    idx = np.array(plan.idx, dtype=np.int64)
+    vrs = np.array(plan.vrs, dtype=np.uint32)
+    coef = np.array(plan.coef, dtype=np.float64)
+
+    runner = _Runner(wired, components)  # start guesses of the tear variables
+    values = runner.values
+    loop_x = np.zeros(max(plan.n_vec, 1))
+    for st, row in zip(runner.loop_states, plan.loops, strict=True):
+        loop_x[row[5]: row[5] + row[0]] = st.x
+    loop_r = np.zeros(max(plan.n_vec, 1))
+    loop_jac = np.zeros(max(plan.n_jac, 1))
+    has_jac = np.zeros(max(n_loops, 1), dtype=np.int64)
+    iterations = np.zeros(max(n_loops, 1), dtype=np.int64)
+    residuals = np.zeros(max(n_loops, 1))
+    work = np.zeros(plan.work_loop + plan.max_width + 8)
+    iwork = np.zeros(plan.max_tear + 1, dtype=np.int64)
+    fmi = np.array([c.info.major for c in components], dtype=np.int64)
+    inst = (_p * len(components))(*[int(ctypes.cast(c._component, _p).value or 0) for c in components])
+    set_fn = (_p * len(components))(*[ctypes.cast(c._set_real, _p).value for c in components])
+    get_fn = (_p * len(components))(*[ctypes.cast(c._get_real, _p).value for c in components])
+    step_fn = (_p * len(components))(*[ctypes.cast(c._do_step_fn, _p).value for c in components])
+    solver = wired.architecture.solver
+
+    s = _System()
+    s.n_slots = len(values)
+    s.values = _ptr(values)
+    s.n_sched, s.n_late = plan.n_sched, plan.n_late
+    s.ops, s.idx, s.vrs, s.coef = _ptr(ops), _ptr(idx), _ptr(vrs), _ptr(coef)
+    s.n_comps = len(components)
+    s.fmi = _ptr(fmi)
+    s.inst = ctypes.cast(inst, _p).value
+    s.set_fn = ctypes.cast(set_fn, _p).value
+    s.get_fn = ctypes.cast(get_fn, _p).value
+    s.step_fn = ctypes.cast(step_fn, _p).value
+    s.n_loops = n_loops
+    s.loops = _ptr(plan.loops)
+    s.loop_x, s.loop_r, s.loop_jac = _ptr(loop_x), _ptr(loop_r), _ptr(loop_jac)
+    s.loop_has_jac, s.iterations, s.residuals = _ptr(has_jac), _ptr(iterations), _ptr(residuals)
+    s.work, s.iwork = _ptr(work), _ptr(iwork)
+    s.rtol, s.atol, s.max_iter = solver.tolerance, solver.abs_tolerance, solver.max_iterations
+    s.ddot, s.dgemv, s.dgesv = kernel.blas.ddot, kernel.blas.dgemv, kernel.blas.dgesv
+    s.n_bind = len(bindings)
+    s.bind_slots = _ptr(bind_slots)
+    s.n_rec = n_rec
+    s.rec_k = _ptr(rec_k)
+    s.n_rec_slots = len(slots)
+    s.rec_slots = _ptr(slots)
+    s.rec_values, s.rec_iterations, s.rec_residuals = _ptr(data), _ptr(loop_iter), _ptr(loop_res)
+    s.n_nodes = len(node_names)
+    s.nodes = _ptr(nodes)
+    s.rec_node_res = _ptr(node_res)
+    s.rec_pos = 0
+    s.t0, s.h, s.n_steps = grid.start, grid.step, n
+
+    def profile_chunk(k0: int) -> FloatArray:
+        # the same arithmetic as the Python path's chunks
+        k1 = min(k0 + CHUNK, n + 1)
+        times = grid.times(k0, k1)
+        out = np.empty((k1 - k0, len(bindings)))
+        assert profile is not None
+        for j, b in enumerate(bindings):
+            out[:, j] = profile.evaluate(b.channel, times, b.derivative)
+        return np.ascontiguousarray(out * bind_a + bind_b)
+
+    def call(k_begin: int, k_end: int, chunk: FloatArray | None, k0: int, flags: int) -> None:
+        code = kernel.run(ctypes.byref(s), k_begin, k_end, _ptr(chunk), k0, flags)
+        if code != _VK_OK:
+            _raise(s.err, wired, grid, components, values, loop_r, plan)
+
+    for ci, comp in enumerate(components):
+        del ci
+        comp.enter_initialization(grid.start, grid.stop)
+    chunk = profile_chunk(0) if bindings else None
+    call(0, 1, chunk, 0, _FLAG_INIT)
+    for comp in components:
+        comp.exit_initialization()
+    next_progress = _time.perf_counter() + 1.0
+    k0 = 0
+    while k0 <= n:
+        k1 = min(k0 + CHUNK, n + 1)
+        if bindings and k0 > 0:
+            chunk = profile_chunk(k0)
+        call(k0, k1, chunk, k0, 0)
+        last = min(k1 - 1, n - 1)
+        if progress is not None and _time.perf_counter() > next_progress and k1 <= n:
+            progress(grid.start + last * grid.step)
+            next_progress = _time.perf_counter() + 1.0
+        k0 = k1
+    t_end = (grid.start + (n - 1) * grid.step) + grid.step
+    for comp in components:
+        comp._time = t_end
+    assert s.rec_pos == n_rec
+    return RunResult(
+        architecture=wired.architecture,
+        time=grid.start + rec_k.astype(np.float64) * grid.step,
+        values=data,
+        columns=tuple(wired.slot_names[int(i)] for i in slots),
+        units=tuple(wired.slot_units[int(i)] for i in slots),
+        loop_names=tuple(lp.name for lp in wired.loops),
+        loop_iterations=loop_iter,
+        loop_residuals=loop_res,
+        node_names=node_names,
+        node_residuals=node_res,
+        step=grid.step,
+        n_steps=n,
+        wall_time=0.0,
+        provenance={},
+    )
+
+
+def _raise(
+    err: _Error,
+    wired: WiredSystem,
+    grid: Grid,
+    components: Sequence[FMUComponent],
+    values: FloatArray,
+    loop_r: FloatArray,
+    plan: _Plan,
+) -> None:
+    """Raise what the Python path raises for the kernel's error record."""
+    k = int(err.step)
+    t = grid.start + k * grid.step
+    code = int(err.code)
+    if code in (_VK_FMU_STATUS, _VK_FMU_TERMINATE):
+        comp = components[int(err.component)]
+        function = _FN_NAMES[comp.info.major][int(err.function)]
+        if int(err.function) == 2:
+            comp._time = t  # do_step sets the time before the call
+        else:
+            # the time do_step left (t_{k-1} + h), or the start time before any step
+            comp._time = grid.start if k == 0 else (grid.start + (k - 1) * grid.step) + grid.step
+        if code == _VK_FMU_TERMINATE:
+            raise comp._fail(function, 3, "the FMU requested to terminate the simulation")
+        raise comp._fail(function, int(err.status))
+    if code == _VK_NONFINITE:
+        _check_finite(wired, values, t)
+        msg = f"internal error: the kernel reported a non-finite value at t={t} but none was found"
+        raise AssertionError(msg)
+    li = int(err.loop)
+    lp = wired.loops[li]
+    row = plan.loops[li]
+    r = loop_r[row[5]: row[5] + row[0]]
+    norm = float(np.max(np.abs(r)))
+    iterations = int(err.iterations)
+    if code == _VK_LOOP_MAXITER:
+        raise AlgebraicLoopError(
+            lp.name, t, norm, iterations,
+            detail=f"tear variables {', '.join(wired.slot_names[int(x)] for x in lp.tear)}",
+        )
+    if code == _VK_LOOP_SINGULAR:
+        raise AlgebraicLoopError(lp.name, t, norm, iterations, detail="singular Jacobian")
+    if code == _VK_LOOP_NONFINITE:
+        raise AlgebraicLoopError(lp.name, t, norm, iterations, detail="non-finite Newton step")
+    msg = f"internal error: unknown kernel return code {code}"
+    raise AssertionError(msg)
