@@ -1,0 +1,341 @@
+"""Runs in child processes: results, errors re-raised, crashes, hangs, memory, clean-up.
+
+The functions run in the child are module-level here (they must be picklable by name).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import signal
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from broken_fmus import FaultyFMUs, shared_faulty
+from vib.errors import (
+    FMUCallError,
+    FMUCrashError,
+    FMULoadError,
+    ManifestError,
+    MemoryLimitError,
+    NonFiniteValueError,
+    Problem,
+    RunTimeoutError,
+    VibError,
+)
+from vib.isolation import isolation_context, run_isolated, simulate_isolated
+
+# ---------------------------------------------------------------------------------------
+# functions that run in the child
+
+
+def _add(a: float, b: float, *, scale: float = 1.0) -> float:
+    return (a + b) * scale
+
+
+def _raise_load_error() -> None:
+    raise FMULoadError("/x/y.fmu", "broken on purpose")
+
+
+def _raise_manifest_error() -> None:
+    raise ManifestError([Problem("unknown field", path="a.yaml", line=3, loc="grid.stpe")])
+
+
+def _raise_call_error() -> None:
+    raise FMUCallError("gen", "fmi2DoStep", 3, time=1.5, fmu="Generator.fmu", log="omega < omega_min")
+
+
+def _raise_value_error() -> None:
+    raise ValueError("plain bug")
+
+
+def _system_exit() -> None:
+    raise SystemExit(4)
+
+
+def _segfault_as_ema() -> None:
+    context = isolation_context()
+    assert context is not None
+    context.announce(0, "ema", "/suppliers/ACME_EMA.fmu")
+    context.tracker.instance = 0
+    context.tracker.time = 1.25
+    os.kill(os.getpid(), signal.SIGSEGV)
+
+
+def _abort() -> None:
+    os.abort()
+
+
+def _exit3() -> None:
+    os._exit(3)
+
+
+def _sleep_at_half_a_second() -> None:
+    context = isolation_context()
+    assert context is not None
+    context.tracker.time = 0.5
+    time.sleep(60)
+
+
+def _allocate_a_gigabyte() -> float:
+    return float(np.ones(1 << 27).sum())  # 2**27 float64 = 1 GiB
+
+
+def _unpicklable() -> object:
+    return lambda: 1
+
+
+def _environment() -> str | None:
+    return os.environ.get("VIB_TEST_MARKER")
+
+
+def _log_a_warning() -> int:
+    logging.getLogger("vib.test_child").warning("hello from %s", "the child")
+    return 1
+
+
+def _temp_dir() -> str:
+    path = tempfile.mkdtemp()
+    Path(path, "left-behind.txt").write_text("x")
+    return path
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def test_returns_the_result_of_fn() -> None:
+    assert run_isolated(_add, 1.0, 2.0, scale=3.0) == 9.0
+
+
+def test_vib_errors_come_back_with_type_message_and_fields() -> None:
+    with pytest.raises(FMULoadError) as e:
+        run_isolated(_raise_load_error)
+    assert str(e.value) == "/x/y.fmu: broken on purpose"
+    assert e.value.path == "/x/y.fmu"
+    assert any("raised in an isolated child process" in n for n in e.value.__notes__)
+    with pytest.raises(ManifestError) as m:
+        run_isolated(_raise_manifest_error)
+    assert str(m.value) == "a.yaml:3: grid.stpe: unknown field"
+    assert m.value.problems == (Problem("unknown field", path="a.yaml", line=3, loc="grid.stpe"),)
+    with pytest.raises(FMUCallError) as c:
+        run_isolated(_raise_call_error)
+    assert str(c.value) == (
+        'gen (Generator.fmu) at t=1.500000 s: fmi2DoStep returned Error; FMU log: "omega < omega_min"'
+    )
+    assert (c.value.instance, c.value.time, c.value.status) == ("gen", 1.5, 3)
+
+
+def test_other_exceptions_are_reraised() -> None:
+    # (pytest matches the message and the notes, which hold the child's traceback)
+    with pytest.raises(ValueError, match="^plain bug\nraised in an isolated child process") as v:
+        run_isolated(_raise_value_error)
+    assert str(v.value) == "plain bug"
+    with pytest.raises(RuntimeError) as r:  # never exits the parent
+        run_isolated(_system_exit)
+    assert str(r.value) == "SystemExit: 4"
+    with pytest.raises(TypeError, match=r"the result of test_isolation\._unpicklable cannot be pickled"):
+        run_isolated(_unpicklable)
+
+
+def test_a_segfault_names_the_announced_instance_and_time() -> None:
+    with pytest.raises(FMUCrashError) as e:
+        run_isolated(_segfault_as_ema)
+    assert str(e.value) == "FMU ema (ACME_EMA.fmu) crashed with signal 11 (SIGSEGV) near t=1.250000 s"
+    assert (e.value.instance, e.value.fmu, e.value.signal, e.value.time) == ("ema", "ACME_EMA.fmu", 11, 1.25)
+
+
+def test_a_crash_without_a_tracker_names_the_function() -> None:
+    with pytest.raises(FMUCrashError, match=r"^isolated run of test_isolation\._abort crashed with signal 6 \(SIGABRT\)$"):
+        run_isolated(_abort)
+    with pytest.raises(FMUCrashError) as e:
+        run_isolated(_exit3)
+    assert str(e.value) == "isolated run of test_isolation._exit3 ended its process with exit code 3 without a result"
+    assert e.value.exit_code == 3
+
+
+def test_a_timeout_kills_the_child_and_gives_the_last_time() -> None:
+    with pytest.raises(RunTimeoutError) as e:
+        run_isolated(_sleep_at_half_a_second, timeout=1.0)
+    assert str(e.value) == (
+        "isolated run of test_isolation._sleep_at_half_a_second did not return within the "
+        "wall-clock timeout of 1 s (last simulated time t=0.500000 s); the process was killed"
+    )
+    assert (e.value.timeout, e.value.time) == (1.0, 0.5)
+
+
+def test_the_memory_limit_bounds_the_child() -> None:
+    with pytest.raises(MemoryLimitError) as e:
+        run_isolated(_allocate_a_gigabyte, memory_limit_mb=200)
+    assert str(e.value) == "isolated run of test_isolation._allocate_a_gigabyte exceeded the memory limit of 200 MB"
+    assert e.value.limit_mb == 200
+
+
+def test_invalid_limits() -> None:
+    with pytest.raises(ValueError, match=r"^timeout must be a positive number of seconds \(got 0\)$"):
+        run_isolated(_add, 1, 2, timeout=0)
+    with pytest.raises(ValueError, match=r"^memory_limit_mb must be a positive number of megabytes \(got -5\)$"):
+        run_isolated(_add, 1, 2, memory_limit_mb=-5)
+
+
+def test_the_child_sees_the_current_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("VIB_TEST_MARKER", "set after the forkserver started")
+    run_isolated(_add, 0, 0)
+    monkeypatch.setenv("VIB_TEST_MARKER", "changed")
+    assert run_isolated(_environment) == "changed"
+
+
+def test_child_log_records_reach_the_parent(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.WARNING, logger="vib.test_child"):
+        assert run_isolated(_log_a_warning) == 1
+    assert [(r.name, r.levelname, r.getMessage()) for r in caplog.records] == [
+        ("vib.test_child", "WARNING", "hello from the child")
+    ]
+
+
+def test_child_temporary_files_are_removed(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    path = Path(run_isolated(_temp_dir))
+    assert path.parent.parent == tmp_path  # below the run's private folder
+    assert not path.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------------------------------
+# simulations with broken FMUs
+
+LOOP = """\
+name: faulty_bus
+grid: {{start: 0, stop: 0.2, step: 0.01}}
+components:
+  generator: {{fmu: {generator}, unconnected: [omega]}}
+  load: {{fmu: {load}, parameters: {{fault: {fault}, fault_time: {fault_time}}}, unconnected: [P_demand]}}
+nodes:
+  dc_bus: {{domain: electric, inputs: [load.I_bus]}}
+connections:
+  - dc_bus -> generator.I_load
+  - generator.V_bus -> load.V_bus
+probes:
+  shaft: {{signal: generator.P_shaft, domain: mechanical, window: 0.1}}
+"""
+
+ALONE = """\
+name: faulty_alone
+grid: {{start: 0, stop: 0.2, step: 0.01}}
+components:
+  load: {{fmu: {load}, parameters: {{fault: {fault}}}, unconnected: allow}}
+probes:
+  load: {{signal: load.P_el, domain: electric, window: 0.1}}
+"""
+
+
+@pytest.fixture(scope="session")
+def faulty(tmp_path_factory: pytest.TempPathFactory) -> FaultyFMUs:
+    return shared_faulty(tmp_path_factory)
+
+
+def _manifest(tmp_path: Path, built_fmus, faulty: FaultyFMUs, fmi: int, fault: int,
+              fault_time: float = 0.05, template: str = LOOP) -> Path:  # fmt: skip
+    path = tmp_path / f"m{fault}_{fmi}_{len(list(tmp_path.glob('*.yaml')))}.yaml"
+    path.write_text(
+        template.format(
+            generator=built_fmus["Generator", fmi], load=faulty(fmi), fault=fault, fault_time=fault_time
+        )
+    )
+    return path
+
+
+def _expected_good_run() -> tuple[float, float]:
+    """Hand-derived bus voltage and shaft power of the generator feeding a 10 kW load.
+
+    Reference Generator defaults: V = V_ref - R I with V_ref = 270 V, R = 0.0243 Ohm; a
+    constant-power load I = P/V with P = 10 kW gives V^2 - V_ref V + R P = 0, the upper root
+    V = (V_ref + sqrt(V_ref^2 - 4 R P)) / 2. Shaft power P + P_0 + k P^2 with P_0 = 6 kW and
+    k = 1/672000 1/W.
+    """
+    v_ref, r, p = 270.0, 0.0243, 10e3
+    v = (v_ref + math.sqrt(v_ref**2 - 4 * r * p)) / 2
+    return v, p + 6000.0 + p**2 / 672000.0
+
+
+FMI = pytest.mark.parametrize("fmi", [2, 3], ids=["fmi2", "fmi3"])
+
+
+@FMI
+def test_a_good_run_in_a_child_gives_the_hand_derived_values(tmp_path, built_fmus, faulty, fmi: int) -> None:
+    result = simulate_isolated(_manifest(tmp_path, built_fmus, faulty, fmi, 0), timeout=60)
+    v, shaft = _expected_good_run()
+    # the loop is solved to a relative residual of 1e-10 (manifest default tolerance)
+    np.testing.assert_allclose(result.signal("generator.V_bus"), v, rtol=1e-9)
+    np.testing.assert_allclose(result.signal("generator.P_shaft"), shaft, rtol=1e-9)
+    assert result.time[-1] == pytest.approx(0.2)
+    assert result.provenance["fmus"]["load"]["file"].endswith("Faulty.fmu")
+
+
+@FMI
+def test_a_segfaulting_fmu_is_named_with_its_time(tmp_path, built_fmus, faulty, fmi: int) -> None:
+    with pytest.raises(FMUCrashError) as e:
+        simulate_isolated(_manifest(tmp_path, built_fmus, faulty, fmi, 1), timeout=60)
+    # the tracker holds the index of the component being stepped; index 1 is 'load'
+    assert str(e.value) == "FMU load (Faulty.fmu) crashed with signal 11 (SIGSEGV) near t=0.050000 s"
+
+
+def test_an_abort_is_a_crash_too(tmp_path, built_fmus, faulty) -> None:
+    with pytest.raises(FMUCrashError, match=r"^FMU load \(Faulty\.fmu\) crashed with signal 6 \(SIGABRT\) near t=0\.100000 s$"):
+        simulate_isolated(_manifest(tmp_path, built_fmus, faulty, 2, 5, fault_time=0.1), timeout=60)
+
+
+def test_an_error_status_comes_back_as_fmu_call_error(tmp_path, built_fmus, faulty) -> None:
+    with pytest.raises(FMUCallError) as e:
+        simulate_isolated(_manifest(tmp_path, built_fmus, faulty, 3, 3), timeout=60)
+    assert str(e.value) == (
+        'load (Faulty.fmu) at t=0.050000 s: fmi3DoStep returned Error; '
+        'FMU log: "fmi3DoStep: fault injected: doStep refuses t=0.05 s"'
+    )
+
+
+@FMI
+def test_nan_outputs_are_reported_with_instance_variable_and_time(tmp_path, built_fmus, faulty, fmi: int) -> None:
+    manifest = _manifest(tmp_path, built_fmus, faulty, fmi, 4, template=ALONE)
+    with pytest.raises(NonFiniteValueError) as e:
+        simulate_isolated(manifest, timeout=60)
+    assert str(e.value) == "load at t=0.050000 s: non-finite value(s): load.P_el = nan, load.I_bus = nan"
+    assert (e.value.instance, e.value.time) == ("load", 0.05)
+
+
+def test_a_memory_limit_stops_a_leaking_fmu(tmp_path, built_fmus, faulty) -> None:
+    # 16 MiB per step from t = 0 for 20 steps would be 320 MiB; the limit is 100 MB
+    manifest = _manifest(tmp_path, built_fmus, faulty, 2, 6, fault_time=0.0)
+    with pytest.raises(FMUCallError, match=r'fmi2DoStep returned Error; FMU log: "fmi2DoStep: fault injected: out of memory after (\d+) MiB"') as e:
+        simulate_isolated(manifest, timeout=60, memory_limit_mb=100)
+    leaked = int(str(e.value).rsplit("after ", 1)[1].split()[0])
+    assert 0 < leaked < 100
+
+
+def test_other_runs_complete_after_one_crashes_or_hangs(tmp_path, built_fmus, faulty, monkeypatch) -> None:
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    runs = [(2, 0), (2, 1), (3, 2), (2, 3), (3, 0), (3, 1), (2, 0)]
+    outcomes: list[object] = []
+    for fmi, fault in runs:
+        manifest = _manifest(tmp_path, built_fmus, faulty, fmi, fault)
+        try:
+            outcomes.append(simulate_isolated(manifest, timeout=2.0))
+        except VibError as e:
+            outcomes.append(e)
+    kinds = [type(o).__name__ for o in outcomes]
+    assert kinds == ["RunResult", "FMUCrashError", "RunTimeoutError", "FMUCallError", "RunResult",
+                     "FMUCrashError", "RunResult"]  # fmt: skip
+    assert str(outcomes[2]) == (
+        "FMU load (Faulty.fmu) did not return within the wall-clock timeout of 2 s "
+        "(last simulated time t=0.050000 s); the process was killed"
+    )
+    _, shaft = _expected_good_run()
+    for o in (outcomes[0], outcomes[4], outcomes[6]):
+        np.testing.assert_allclose(o.signal("generator.P_shaft"), shaft, rtol=1e-9)  # type: ignore[attr-defined]
+    # every child's extracted FMUs were removed, also after the crashes and the kill
+    assert list((tmp_path / "tmp").iterdir()) == []

@@ -1,0 +1,531 @@
+"""Run one simulation (or any function) in a child process, so a bad FMU cannot take vib down.
+
+FMUs are native code from suppliers: a segfault, an ``abort()``, an endless ``doStep`` or a
+runaway allocation in one of them must end *that run* with a clear error and leave the
+caller (a study, ``vib check``) running. :func:`run_isolated` runs ``fn(*args, **kwargs)``
+in a fresh child process ("forkserver" start method where available, else "spawn"; never
+plain fork, since fmpy changes the working directory and FMUs keep process-global state):
+
+* a **wall-clock timeout** kills the child and raises :class:`~vib.errors.RunTimeoutError`
+  with the limit and the last simulated time;
+* an optional **memory limit** caps the growth of the child's address space
+  (``RLIMIT_AS``): ``memory_limit_mb`` is added to the address space the child has when it
+  starts ``fn`` (the interpreter, numpy, ... are already mapped); a ``MemoryError`` becomes
+  :class:`~vib.errors.MemoryLimitError`;
+* a child that dies without a result gives :class:`~vib.errors.FMUCrashError`:
+  ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``.
+
+Which instance and which time: the child gets a :class:`Tracker` in shared memory (two
+ctypes fields, so that the master's ``tracker.instance = i`` / ``tracker.time = t`` are
+plain memory writes) and announces its components' names and files to the parent through a
+pipe (:meth:`IsolationContext.announce`) before it calls into them, so the parent can still
+name the culprit after the child is gone. :func:`simulate_isolated` wires this into
+:func:`vib.simulation.simulate`.
+
+A :class:`~vib.errors.VibError` raised in the child is raised again in the parent with the
+same type, message and attributes (the child's traceback is attached as a note); the
+child's log records are logged again in the parent, under their own logger names. Other
+exceptions are re-raised as they are when they can be pickled, else as ``RuntimeError``
+with the child's traceback.
+
+Arguments and results cross the process boundary by pickling: ``fn`` must be a module-level
+function, and arguments must be picklable (paths and plain data, no open FMUs). The child
+starts with the parent's environment variables (``os.environ`` as of the call) and
+``sys.path``; its temporary files (extracted FMUs) go to a private folder that the parent
+removes when the child has ended, also after a crash or a kill.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import importlib
+import logging
+import math
+import multiprocessing
+import os
+import pickle
+import shutil
+import tempfile
+import time as _time
+import traceback
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar
+
+from vib.errors import FMUCrashError, MemoryLimitError, RunTimeoutError, VibError
+
+if TYPE_CHECKING:
+    from vib.graph import ComponentPlan, Exchange
+    from vib.manifest import Architecture
+    from vib.record import RunResult
+
+__all__ = [
+    "IsolationContext",
+    "Tracker",
+    "isolation_context",
+    "run_isolated",
+    "simulate_isolated",
+]
+
+_log = logging.getLogger(__name__)
+
+T = TypeVar("T")
+
+#: Modules the forkserver imports once, so each child starts in milliseconds.
+_PRELOAD = ["vib.simulation", "vib.fmu"]
+#: How long a child that has sent its result may take to exit [s].
+_EXIT_GRACE = 10.0
+
+
+class Tracker(ctypes.Structure):
+    """Where the child is: the index of the component being called, and the time [s].
+
+    Lives in shared memory (``multiprocessing.RawValue``); ``instance`` is -1 and ``time``
+    NaN until the child sets them.
+    """
+
+    _fields_ = [("instance", ctypes.c_int64), ("time", ctypes.c_double)]
+
+
+@dataclass(frozen=True, slots=True)
+class IsolationContext:
+    """What a function running under :func:`run_isolated` can use (see :func:`isolation_context`)."""
+
+    tracker: Tracker
+    _conn: Connection
+
+    def announce(self, index: int, name: str, fmu: str | Path) -> None:
+        """Tell the parent which instance and FMU file the tracker's ``index`` means.
+
+        Call it before calling into that component: the message is in the pipe once this
+        returns, so it survives a crash of the child.
+        """
+        self._conn.send(("component", int(index), str(name), str(fmu)))
+
+
+_CONTEXT: IsolationContext | None = None
+
+
+def isolation_context() -> IsolationContext | None:
+    """The context of the isolated run this process is, or ``None`` in a normal process."""
+    return _CONTEXT
+
+
+def _context() -> multiprocessing.context.BaseContext:
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(_PRELOAD)
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def _address_space() -> int | None:
+    """The current virtual memory size of this process [bytes], if the OS tells."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("VmSize:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def _limit_memory(limit_mb: int) -> None:
+    import resource
+
+    base = _address_space() or 0
+    limit = base + limit_mb * (1 << 20)
+    _soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if hard != resource.RLIM_INFINITY:
+        limit = min(limit, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+
+
+def _error_state(exc: BaseException) -> bytes:
+    """The picklable part of an exception's attributes."""
+    state = {}
+    for key, value in vars(exc).items():
+        try:
+            pickle.dumps(value)
+        except Exception:  # noqa: BLE001 - drop what cannot cross the process boundary
+            continue
+        state[key] = value
+    return pickle.dumps(state)
+
+
+class _PipeHandler(logging.Handler):
+    """Sends the child's log records to the parent, which logs them with its own config."""
+
+    def __init__(self, conn: Connection) -> None:
+        super().__init__()
+        self.conn = conn
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            data = {
+                k: v if v is None or isinstance(v, str | int | float | bool) else repr(v)
+                for k, v in record.__dict__.items()
+            }
+            data["msg"] = record.getMessage()
+            data["args"] = None
+            if record.exc_info:
+                data["exc_text"] = logging.Formatter().formatException(record.exc_info)
+            data["exc_info"] = None
+            self.conn.send(("log", data))
+        except Exception:  # noqa: BLE001 - logging must never break the run
+            self.handleError(record)
+
+
+def _child_main(
+    conn: Connection,
+    tracker: Tracker,
+    fn: Callable[..., Any],
+    args: tuple[Any, ...],
+    kwargs: dict[str, Any],
+    memory_limit_mb: int | None,
+    environ: dict[str, str],
+    log_level: int,
+    temp_dir: str,
+) -> None:
+    global _CONTEXT  # noqa: PLW0603 - one isolated run per child process
+    os.environ.clear()
+    os.environ.update(environ)
+    # everything the run extracts goes below a folder the parent removes, even after a crash
+    os.environ["TMPDIR"] = temp_dir
+    tempfile.tempdir = temp_dir
+    root = logging.getLogger()
+    for handler in list(root.handlers):
+        root.removeHandler(handler)
+    root.addHandler(_PipeHandler(conn))
+    root.setLevel(log_level)
+    _CONTEXT = IsolationContext(tracker, conn)
+    try:
+        if memory_limit_mb is not None:
+            _limit_memory(memory_limit_mb)
+        result = fn(*args, **kwargs)
+        try:
+            payload = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as e:  # noqa: BLE001
+            error = TypeError(f"the result of {_name(fn)} cannot be pickled: {e}")
+            conn.send(("exception", pickle.dumps(error), "TypeError", str(error), ""))
+            return
+        conn.send_bytes(b"R" + payload)
+    except MemoryError:
+        conn.send(("memory", traceback.format_exc()))
+    except VibError as e:
+        cls = type(e)
+        conn.send(("vib_error", cls.__module__, cls.__qualname__, str(e), _error_state(e), traceback.format_exc()))
+    except BaseException as e:  # noqa: BLE001 - report everything, including SystemExit
+        text = traceback.format_exc()
+        blob: bytes | None = None
+        if isinstance(e, Exception):  # never re-raise SystemExit/KeyboardInterrupt in the parent
+            try:
+                blob = pickle.dumps(e)
+                pickle.loads(blob)  # noqa: S301 - our own bytes
+            except Exception:  # noqa: BLE001
+                blob = None
+        conn.send(("exception", blob, type(e).__qualname__, str(e), text))
+    finally:
+        conn.close()
+
+
+def _name(fn: Callable[..., Any]) -> str:
+    return f"{getattr(fn, '__module__', '?')}.{getattr(fn, '__qualname__', repr(fn))}"
+
+
+def _rebuild_vib_error(module: str, qualname: str, message: str, state: bytes, text: str) -> BaseException:
+    try:
+        cls: Any = importlib.import_module(module)
+        for part in qualname.split("."):
+            cls = getattr(cls, part)
+        if not (isinstance(cls, type) and issubclass(cls, VibError)):
+            raise TypeError(qualname)  # noqa: TRY301
+        exc = cls.__new__(cls)
+        exc.args = (message,)
+        exc.__dict__.update(pickle.loads(state))  # noqa: S301 - from our own child
+    except Exception:  # noqa: BLE001 - the class cannot be rebuilt: keep the message
+        exc = VibError(message)
+    exc.add_note(f"raised in an isolated child process:\n{text}")
+    return exc
+
+
+@dataclass
+class _Outcome:
+    kind: str  # "result", "raise", "memory"
+    value: Any = None
+
+
+class _Run:
+    """The parent's side of one isolated run."""
+
+    def __init__(self, fn: Callable[..., Any], timeout: float | None, memory_limit_mb: int | None) -> None:
+        self.fn = fn
+        self.timeout = timeout
+        self.memory_limit_mb = memory_limit_mb
+        self.components: dict[int, tuple[str, str]] = {}
+        self.outcome: _Outcome | None = None
+
+    def handle(self, conn: Connection) -> bool:
+        """Read one message; False at end of stream."""
+        try:
+            raw = conn.recv_bytes()
+        except (EOFError, OSError):
+            return False
+        if raw[:1] == b"R":
+            self.outcome = _Outcome("result", pickle.loads(raw[1:]))  # noqa: S301 - our child
+            return True
+        msg = pickle.loads(raw)  # noqa: S301 - our child
+        kind = msg[0]
+        if kind == "component":
+            self.components[msg[1]] = (msg[2], msg[3])
+        elif kind == "log":
+            record = logging.makeLogRecord(msg[1])
+            logger = logging.getLogger(record.name)
+            if logger.isEnabledFor(record.levelno):
+                logger.handle(record)
+        elif kind == "vib_error":
+            self.outcome = _Outcome("raise", _rebuild_vib_error(*msg[1:]))
+        elif kind == "memory":
+            self.outcome = _Outcome("memory", msg[1])
+        elif kind == "exception":
+            blob, type_name, message, text = msg[1:]
+            exc: BaseException
+            if blob is not None:
+                exc = pickle.loads(blob)  # noqa: S301 - our child
+            else:
+                exc = RuntimeError(f"{type_name}: {message}")
+            if text:
+                exc.add_note(f"raised in an isolated child process:\n{text}")
+            self.outcome = _Outcome("raise", exc)
+        return True
+
+    def where(self, tracker: Tracker) -> tuple[str | None, str | None, float | None]:
+        """(instance, FMU file name, time) from the tracker and the announced components."""
+        index = int(tracker.instance)
+        t = float(tracker.time)
+        instance = fmu = None
+        if index in self.components:
+            instance, path = self.components[index]
+            fmu = Path(path).name
+        elif index >= 0:
+            instance = f"#{index}"
+        if index < 0 and math.isnan(t):
+            return instance, fmu, None
+        return instance, fmu, t
+
+
+def run_isolated(
+    fn: Callable[..., T],
+    /,
+    *args: Any,
+    timeout: float | None = None,
+    memory_limit_mb: int | None = None,
+    **kwargs: Any,
+) -> T:
+    """Run ``fn(*args, **kwargs)`` in a child process and return its result.
+
+    Parameters
+    ----------
+    fn
+        A module-level (picklable) function.
+    *args, **kwargs
+        Its picklable arguments.
+    timeout
+        Wall-clock limit [s] for the whole child (start-up included); ``None``: no limit.
+    memory_limit_mb
+        Allowed growth of the child's address space [MB] once ``fn`` starts; ``None``: no
+        limit. Linux/Unix only (``RLIMIT_AS``).
+
+    Returns
+    -------
+    The (picklable) result of ``fn``.
+
+    Raises
+    ------
+    RunTimeoutError
+        The limit passed; the child was killed.
+    FMUCrashError
+        The child died from a signal or exited without a result.
+    MemoryLimitError
+        ``MemoryError`` in the child under ``memory_limit_mb``.
+    VibError
+        Any VibError the child raised, as the same type and message.
+    ValueError
+        A non-positive ``timeout`` or ``memory_limit_mb``.
+    """
+    if timeout is not None and not timeout > 0:
+        msg = f"timeout must be a positive number of seconds (got {timeout!r})"
+        raise ValueError(msg)
+    if memory_limit_mb is not None and not memory_limit_mb > 0:
+        msg = f"memory_limit_mb must be a positive number of megabytes (got {memory_limit_mb!r})"
+        raise ValueError(msg)
+    ctx = _context()
+    tracker = ctx.RawValue(Tracker)  # type: ignore[attr-defined]
+    tracker.instance = -1
+    tracker.time = math.nan
+    receiver, sender = ctx.Pipe(duplex=False)
+    run = _Run(fn, timeout, memory_limit_mb)
+    temp_dir = tempfile.mkdtemp(prefix="vib-isolated-")
+    process = ctx.Process(  # type: ignore[attr-defined]
+        target=_child_main,
+        args=(
+            sender, tracker, fn, args, kwargs, memory_limit_mb, dict(os.environ),
+            logging.getLogger().getEffectiveLevel(), temp_dir,
+        ),
+        name=f"vib-isolated-{getattr(fn, '__name__', 'run')}",
+        daemon=True,
+    )
+    try:
+        process.start()
+    except BaseException:
+        shutil.rmtree(temp_dir, ignore_errors=True)
+        raise
+    finally:
+        sender.close()
+    deadline = None if timeout is None else _time.monotonic() + timeout
+    killed = False
+    try:
+        while run.outcome is None:
+            remaining = None if deadline is None else deadline - _time.monotonic()
+            if remaining is not None and remaining <= 0:
+                process.kill()
+                killed = True
+                break
+            ready = wait([receiver, process.sentinel], remaining)
+            if receiver in ready:
+                if not run.handle(receiver):
+                    break  # end of stream: the child has exited or is exiting
+            elif process.sentinel in ready:
+                break
+        # the child may be gone: read what it managed to send
+        while run.outcome is None and not killed and receiver.poll(0) and run.handle(receiver):
+            pass
+        process.join(_EXIT_GRACE)
+        if process.is_alive():
+            _log.warning("isolated child %s did not exit in time; killing it", process.name)
+            process.kill()
+            process.join()
+    finally:
+        if process.is_alive():
+            process.kill()
+            process.join()
+        receiver.close()
+        exitcode = process.exitcode
+        process.close()
+        shutil.rmtree(temp_dir, ignore_errors=True)
+    return _conclude(run, tracker, killed, exitcode)
+
+
+def _conclude(run: _Run, tracker: Tracker, killed: bool, exitcode: int | None) -> Any:
+    instance, fmu, t = run.where(tracker)
+    what = f"isolated run of {_name(run.fn)}"
+    if killed:
+        assert run.timeout is not None
+        raise RunTimeoutError(run.timeout, t, instance=instance, fmu=fmu, what=what)
+    outcome = run.outcome
+    if outcome is None:
+        hint = None
+        if run.memory_limit_mb is not None:
+            hint = f"a memory limit of {run.memory_limit_mb} MB was in force"
+        if exitcode is not None and exitcode < 0:
+            raise FMUCrashError(instance, fmu, signal=-exitcode, time=t, what=what, detail=hint)
+        raise FMUCrashError(instance, fmu, exit_code=exitcode, time=t, what=what, detail=hint)
+    if outcome.kind == "result":
+        return outcome.value
+    if outcome.kind == "memory":
+        note = f"raised in an isolated child process:\n{outcome.value}"
+        if run.memory_limit_mb is None:
+            plain = MemoryError(f"{what} ran out of memory")
+            plain.add_note(note)
+            raise plain
+        err = MemoryLimitError(run.memory_limit_mb, t, instance=instance, fmu=fmu, what=what)
+        err.add_note(note)
+        raise err
+    raise outcome.value
+
+
+# ---------------------------------------------------------------------------------------
+# One simulation
+
+
+class _TrackingFactory:
+    """Creates each component after telling the parent its index, name and FMU file."""
+
+    def __init__(self, context: IsolationContext, inner: Callable[..., Any] | None) -> None:
+        self.context = context
+        self.inner = inner
+        self.count = 0
+
+    def __call__(self, plan: ComponentPlan, exchanges: Any) -> Any:
+        index = self.count  # the master creates components in the order of wired.components
+        self.count += 1
+        self.context.announce(index, plan.name, plan.info.path)
+        self.context.tracker.instance = index
+        if self.inner is not None:
+            return self.inner(plan, exchanges)
+        from vib.fmu import FMUComponent
+
+        return FMUComponent(plan.name, plan.info, plan.parameters)
+
+
+def _simulate_child(
+    manifest: str | Path | Architecture,
+    profile: str | Path | None,
+    kwargs: dict[str, Any],
+) -> RunResult:
+    from vib.simulation import simulate
+
+    context = isolation_context()
+    assert context is not None
+    factory = _TrackingFactory(context, kwargs.pop("factory", None))
+    return simulate(manifest, profile, factory=factory, tracker=context.tracker, **kwargs)
+
+
+def simulate_isolated(
+    manifest_path: str | Path | Architecture,
+    profile_path: str | Path | None = None,
+    *,
+    timeout: float | None = None,
+    memory_limit_mb: int | None = None,
+    **simulate_kwargs: Any,
+) -> RunResult:
+    """:func:`vib.simulation.simulate` in a child process (see :func:`run_isolated`).
+
+    Parameters
+    ----------
+    manifest_path
+        The architecture manifest (or an :class:`~vib.manifest.Architecture`).
+    profile_path
+        A profile file instead of the manifest's.
+    timeout, memory_limit_mb
+        As for :func:`run_isolated`.
+    **simulate_kwargs
+        Passed on to :func:`vib.simulation.simulate` (``start``, ``stop``, ``step``, ...);
+        they must be picklable.
+
+    Returns
+    -------
+    RunResult
+        The run's result, with provenance.
+
+    Raises
+    ------
+    FMUCrashError
+        ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``.
+    RunTimeoutError, MemoryLimitError
+        The run exceeded its limits.
+    VibError
+        Whatever the run raised (ManifestError, FMUCallError, NonFiniteValueError, ...).
+    """
+    return run_isolated(
+        _simulate_child,
+        manifest_path,
+        profile_path,
+        dict(simulate_kwargs),
+        timeout=timeout,
+        memory_limit_mb=memory_limit_mb,
+    )
+
