@@ -559,7 +559,7 @@ def _load_point(path: Path, data: dict[str, Any], lines: Mapping[tuple[Any, ...]
         raise ManifestError([Problem(f"template not found: {template}", str(path), lines.get(("template",)), "template")])
     base = load_architecture(template, substitutions=subs)
     arch = _replace(base, name=point.name, description=point.description or base.description,
-                    files=(path, *base.files))
+                    path=path, files=(path, *base.files))
     return arch.with_parameters(point.parameters) if point.parameters else arch
 
 
