@@ -1,0 +1,285 @@
+/*
+ * Plain C co-simulation driver: the physical limit that bench/overhead.py compares vib with.
+ *
+ * It dlopens the FMU binaries (one extracted copy per instance, as vib does), instantiates
+ * them through their FMI 2 or FMI 3 functions and runs one of the two benchmark systems with
+ * the same FMI calls, in the same order, as vib's schedule for them:
+ *
+ *   chain  N ElectricLoads, l1.P_demand <- profile, l(i+1).P_demand <- l(i).P_el;
+ *          per point and instance: set P_demand, get (P_el, I_bus); then doStep of every one.
+ *   loop   a Generator and N-1 ElectricLoads on one bus (gen.I_load <- sum of I_bus,
+ *          loads' V_bus <- gen.V_bus, loads' P_demand <- profile): Newton on the tear
+ *          variable x = gen.I_load with vib's rules (forward-difference Jacobian,
+ *          dx = 1.49e-8 max(1, |x|), kept while the residual halves, Broyden update,
+ *          |r| <= atol + rtol max(|x|, |x + r|)). One residual: gen set I_load, get V_bus;
+ *          every load set (P_demand, V_bus), get I_bus; then outside the loop gen get
+ *          (P_el, P_loss, P_shaft, tau_shaft) and every load get P_el; then doStep.
+ *
+ * Profile inputs are precomputed arrays (as vib's chunks). Only the stepping loop is timed, in
+ * CPU time of the thread (the machine is shared; wall time would count other processes).
+ * usage: c_driver chain|loop FMI N_STEPS STEP LIB_ELECTRICLOAD... [--gen LIB_GENERATOR]
+ *        each LIB is "<path to .so>|<resource URI>|<guid/token>"
+ * prints: ns_per_fmu_step=<ns> mean_iterations=<it> checksum=<sum of the last outputs>
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fmi2FunctionTypes.h"
+#include "fmi3FunctionTypes.h"
+
+typedef struct {
+    void *dll;
+    void *c;
+    int fmi;
+    fmi2SetRealTYPE *set2;
+    fmi2GetRealTYPE *get2;
+    fmi2DoStepTYPE *step2;
+    fmi3SetFloat64TYPE *set3;
+    fmi3GetFloat64TYPE *get3;
+    fmi3DoStepTYPE *step3;
+} Inst;
+
+static void die(const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    exit(2);
+}
+
+static void logger2(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category,
+                    fmi2String message, ...) {
+    (void)env;
+    if (status > fmi2Warning) fprintf(stderr, "%s [%s]: %s\n", name, category, message);
+}
+
+static void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+    (void)env;
+    if (status > fmi3Warning) fprintf(stderr, "[%s]: %s\n", category, message);
+}
+
+static void *sym(void *dll, const char *name) {
+    void *p = dlsym(dll, name);
+    if (p == NULL) die("symbol %s not found", name);
+    return p;
+}
+
+/* ISO C forbids casting void* to a function pointer; go through memcpy */
+#define LOAD(dst, dll, name) do { void *p_ = sym(dll, name); memcpy(&(dst), &p_, sizeof p_); } while (0)
+
+static fmi2CallbackFunctions callbacks2 = {logger2, calloc, free, NULL, NULL};
+
+static void open_instance(Inst *in, const char *spec, int fmi, const char *name, double stop) {
+    char buf[4096], *path, *uri, *token;
+    strncpy(buf, spec, sizeof buf - 1);
+    buf[sizeof buf - 1] = 0;
+    path = strtok(buf, "|");
+    uri = strtok(NULL, "|");
+    token = strtok(NULL, "|");
+    if (path == NULL || uri == NULL || token == NULL) die("bad instance spec %s", spec);
+    in->dll = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (in->dll == NULL) die("dlopen %s: %s", path, dlerror());
+    in->fmi = fmi;
+    if (fmi == 2) {
+        fmi2InstantiateTYPE *inst;
+        fmi2SetupExperimentTYPE *setup;
+        fmi2EnterInitializationModeTYPE *enter;
+        fmi2ExitInitializationModeTYPE *exit_;
+        LOAD(inst, in->dll, "fmi2Instantiate");
+        LOAD(setup, in->dll, "fmi2SetupExperiment");
+        LOAD(enter, in->dll, "fmi2EnterInitializationMode");
+        LOAD(exit_, in->dll, "fmi2ExitInitializationMode");
+        LOAD(in->set2, in->dll, "fmi2SetReal");
+        LOAD(in->get2, in->dll, "fmi2GetReal");
+        LOAD(in->step2, in->dll, "fmi2DoStep");
+        in->c = inst(name, fmi2CoSimulation, token, uri, &callbacks2, fmi2False, fmi2False);
+        if (in->c == NULL) die("fmi2Instantiate %s failed", name);
+        if (setup(in->c, fmi2False, 0.0, 0.0, fmi2True, stop) > fmi2Warning) die("setup %s", name);
+        if (enter(in->c) > fmi2Warning) die("enter %s", name);
+        if (exit_(in->c) > fmi2Warning) die("exit %s", name);
+    } else {
+        fmi3InstantiateCoSimulationTYPE *inst;
+        fmi3EnterInitializationModeTYPE *enter;
+        fmi3ExitInitializationModeTYPE *exit_;
+        LOAD(inst, in->dll, "fmi3InstantiateCoSimulation");
+        LOAD(enter, in->dll, "fmi3EnterInitializationMode");
+        LOAD(exit_, in->dll, "fmi3ExitInitializationMode");
+        LOAD(in->set3, in->dll, "fmi3SetFloat64");
+        LOAD(in->get3, in->dll, "fmi3GetFloat64");
+        LOAD(in->step3, in->dll, "fmi3DoStep");
+        in->c = inst(name, token, uri, fmi3False, fmi3False, fmi3False, fmi3False, NULL, 0, NULL, logger3, NULL);
+        if (in->c == NULL) die("fmi3InstantiateCoSimulation %s failed", name);
+        if (enter(in->c, fmi3False, 0.0, 0.0, fmi3True, stop) > fmi3Warning) die("enter %s", name);
+        if (exit_(in->c) > fmi3Warning) die("exit %s", name);
+    }
+}
+
+static void set(Inst *in, const unsigned *vr, size_t n, const double *v) {
+    int s = in->fmi == 2 ? in->set2(in->c, vr, n, v) : in->set3(in->c, vr, n, v, n);
+    if (s > 1) die("set failed");
+}
+
+static void get(Inst *in, const unsigned *vr, size_t n, double *v) {
+    int s = in->fmi == 2 ? in->get2(in->c, vr, n, v) : in->get3(in->c, vr, n, v, n);
+    if (s > 1) die("get failed");
+}
+
+static void step(Inst *in, double t, double h) {
+    int s;
+    if (in->fmi == 2) {
+        s = in->step2(in->c, t, h, fmi2True);
+    } else {
+        fmi3Boolean ev, term, early;
+        fmi3Float64 last;
+        s = in->step3(in->c, t, h, fmi3True, &ev, &term, &early, &last);
+    }
+    if (s > 1) die("doStep failed at t=%g", t);
+}
+
+/* value references (fmus/ElectricLoad/config.h, fmus/Generator/config.h) */
+static const unsigned L_P_DEMAND = 1, L_V_BUS = 2, L_P_EL = 3, L_I_BUS = 4;
+static const unsigned G_I_LOAD = 1, G_V_BUS = 3;
+static const unsigned L_SET[2] = {1, 2};     /* P_demand, V_bus */
+static const unsigned L_GET[2] = {3, 4};     /* P_el, I_bus */
+static const unsigned G_AFTER[4] = {4, 5, 6, 7}; /* P_el, P_loss, P_shaft, tau_shaft */
+
+typedef struct {
+    Inst *gen, *loads;
+    int n_loads;
+    const double *p; /* n_loads demands at this point */
+    double v_bus;
+} Bus;
+
+static double residual(Bus *b, double x) {
+    double sum = 0.0, in[2], out;
+    int i;
+    set(b->gen, &G_I_LOAD, 1, &x);
+    get(b->gen, &G_V_BUS, 1, &b->v_bus);
+    for (i = 0; i < b->n_loads; i++) {
+        in[0] = b->p[i];
+        in[1] = b->v_bus;
+        set(&b->loads[i], L_SET, 2, in);
+        get(&b->loads[i], &L_I_BUS, 1, &out);
+        sum += out;
+    }
+    return sum - x;
+}
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); /* CPU time: robust to other processes */
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+int main(int argc, char **argv) {
+    const char *mode;
+    int fmi, i, n_inst = 0;
+    long n_steps, k;
+    double h, stop, t0, t1, checksum = 0.0, total_iterations = 0.0;
+    const char *specs[256], *gen_spec = NULL;
+    Inst inst[256], gen;
+    char name[32];
+    if (argc < 6) die("usage: c_driver chain|loop FMI N_STEPS STEP LIB... [--gen LIB]");
+    mode = argv[1];
+    fmi = atoi(argv[2]);
+    n_steps = atol(argv[3]);
+    h = atof(argv[4]);
+    for (i = 5; i < argc; i++) {
+        if (strcmp(argv[i], "--gen") == 0 && i + 1 < argc) {
+            gen_spec = argv[++i];
+        } else if (n_inst < 256) {
+            specs[n_inst++] = argv[i];
+        }
+    }
+    stop = (double)n_steps * h;
+    for (i = 0; i < n_inst; i++) {
+        snprintf(name, sizeof name, "l%d", i + 1);
+        open_instance(&inst[i], specs[i], fmi, name, stop);
+    }
+
+    if (strcmp(mode, "chain") == 0) {
+        double *profile = malloc(sizeof(double) * (size_t)(n_steps + 1));
+        double in, out[2];
+        for (k = 0; k <= n_steps; k++) profile[k] = 20e3 + 5e3 * sin(3.0 * (k * h));
+        t0 = now();
+        for (k = 0; k <= n_steps; k++) {
+            double t = 0.0 + (double)k * h;
+            in = profile[k];
+            for (i = 0; i < n_inst; i++) {
+                set(&inst[i], &L_P_DEMAND, 1, &in);
+                get(&inst[i], L_GET, 2, out);
+                in = out[0];
+            }
+            checksum += in;
+            if (k == n_steps) break;
+            for (i = 0; i < n_inst; i++) step(&inst[i], t, h);
+        }
+        t1 = now();
+        free(profile);
+        printf("ns_per_fmu_step=%.3f mean_iterations=0 checksum=%.17g\n",
+               1e9 * (t1 - t0) / ((double)(n_steps + 1) * n_inst), checksum);
+    } else if (strcmp(mode, "loop") == 0) {
+        double *profile = malloc(sizeof(double) * (size_t)(n_steps + 1) * (size_t)n_inst);
+        double x = 0.0, jac = 0.0, out[4];
+        const double rtol = 1e-10, atol = 1e-12;
+        int has_jac = 0;
+        Bus bus;
+        if (gen_spec == NULL) die("loop needs --gen");
+        open_instance(&gen, gen_spec, fmi, "gen", stop);
+        for (k = 0; k <= n_steps; k++)
+            for (i = 0; i < n_inst; i++)
+                profile[k * n_inst + i] = (60e3 + 2e3 * sin(3.0 * (k * h) + i)) / n_inst;
+        bus.gen = &gen;
+        bus.loads = inst;
+        bus.n_loads = n_inst;
+        t0 = now();
+        for (k = 0; k <= n_steps; k++) {
+            double t = 0.0 + (double)k * h, r, prev_norm = INFINITY;
+            int iterations = 0, fresh = 0;
+            bus.p = profile + k * n_inst;
+            r = residual(&bus, x);
+            while (!(fabs(r) <= atol + rtol * fmax(fabs(x), fabs(x + r)))) {
+                double norm = fabs(r), dx, r_new;
+                if (iterations >= 50) die("loop did not converge at t=%g", t);
+                if (!has_jac || (iterations > 0 && norm > 0.5 * prev_norm && !fresh)) {
+                    double d = 1.49e-8 * fmax(1.0, fabs(x));
+                    jac = (residual(&bus, x + d) - r) / d;
+                    has_jac = 1;
+                    fresh = 1;
+                } else {
+                    fresh = 0;
+                }
+                prev_norm = norm;
+                dx = -r / jac;
+                x += dx;
+                r_new = residual(&bus, x);
+                jac += ((r_new - r) - jac * dx) * dx / (dx * dx);
+                r = r_new;
+                iterations++;
+            }
+            total_iterations += iterations;
+            get(&gen, G_AFTER, 4, out);
+            checksum += out[0];
+            for (i = 0; i < n_inst; i++) get(&inst[i], &L_P_EL, 1, out);
+            if (k == n_steps) break;
+            step(&gen, t, h);
+            for (i = 0; i < n_inst; i++) step(&inst[i], t, h);
+        }
+        t1 = now();
+        free(profile);
+        (void)L_V_BUS;
+        printf("ns_per_fmu_step=%.3f mean_iterations=%.4f checksum=%.17g\n",
+               1e9 * (t1 - t0) / ((double)(n_steps + 1) * (n_inst + 1)),
+               total_iterations / (double)(n_steps + 1), checksum);
+    } else {
+        die("unknown mode %s", mode);
+    }
+    return 0;
+}

@@ -1,0 +1,158 @@
+"""Whole missions: the conventional and more-electric architectures over a flight profile.
+
+For each manifest (default ``architectures/conventional.yaml`` and
+``architectures/more_electric.yaml``; a missing one is skipped with a message) the script
+runs its profile (the manifest's, ``short_haul``) at a 10 ms step and reports the wall time
+(and the CPU time of the simulating thread: the machine may be shared) of the simulation (:func:`vib.master.simulate_wired`, FMU loading included, wiring not),
+communication points per second, the Newton iterations, and the peak resident memory of the
+process. With ``--long-haul`` it also generates the 8 h ``long_haul`` profile
+(``profiles/make_profiles.py long_haul`` into a temporary folder) and runs the first
+manifest over it at 1 ms with recording decimated (``--long-decimation``, default every
+1000th point = 1 s), to show that memory stays bounded: the master evaluates the profile in
+chunks of ``vib.master.CHUNK`` points and preallocates only the decimated record.
+
+Every case runs in its own child process pinned to one core (``sched_setaffinity``,
+``OPENBLAS_NUM_THREADS=1``), so that the peak memory is the case's own and the time is
+single-core time.
+
+Usage::
+
+    python bench/mission.py                              # both architectures, native engine
+    python bench/mission.py --engine python native       # both engines side by side
+    python bench/mission.py --manifest architectures/conventional.yaml --long-haul
+    python bench/mission.py --smoke                      # the first 60 s only (CI)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+DEFAULT_MANIFESTS = (REPO / "architectures" / "conventional.yaml", REPO / "architectures" / "more_electric.yaml")
+
+
+def one_case(manifest: str, profile: str | None, step: float, engine: str, decimation: int | None,
+             stop: float | None) -> dict[str, object]:
+    """Run one case in this process (the child) and return its figures."""
+    from vib.graph import wire
+    from vib.manifest import load_architecture
+    from vib.master import make_grid, simulate_wired
+    from vib.profile import load_profile
+    from vib.simulation import load_components
+
+    arch = load_architecture(manifest)
+    prof = load_profile(profile if profile is not None else arch.profile)  # type: ignore[arg-type]
+    wired = wire(arch, load_components(arch), prof)
+    grid = make_grid(wired, prof, step=step, stop=None if stop is None else prof.start + stop)
+    rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    t0, c0 = time.perf_counter(), time.thread_time()
+    result = simulate_wired(wired, prof, grid, engine=engine, decimation=decimation)  # type: ignore[arg-type]
+    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    its = result.loop_iterations
+    return {
+        "manifest": Path(manifest).name,
+        "profile": Path(str(prof.path)).name,
+        "engine": engine,
+        "components": len(wired.components),
+        "slots": len(wired.slot_names),
+        "loops": len(wired.loops),
+        "points": grid.n_steps + 1,
+        "step_s": grid.step,
+        "span_s": grid.stop - grid.start,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "points_per_s": (grid.n_steps + 1) / wall,
+        "ns_per_fmu_step": wall / ((grid.n_steps + 1) * len(wired.components)) * 1e9,
+        "mean_iterations": float(its.mean()) if its.size else 0.0,
+        "recorded_points": len(result.time),
+        "record_mb": result.values.nbytes / 1e6,
+        "peak_rss_mb": rss1 / 1e3,
+        "rss_before_run_mb": rss0 / 1e3,
+    }
+
+
+def run_child(args: list[str]) -> dict[str, object]:
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, __file__, "--child", *args], check=False, capture_output=True,
+                         text=True, env=env)
+    if out.returncode != 0:
+        tail = (out.stderr or out.stdout).strip().splitlines()[-3:]
+        return {"error": " | ".join(tail)}
+    return json.loads(out.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
+
+
+def long_haul_profile(folder: Path) -> Path:
+    """Generate profiles/long_haul into folder (it is not committed)."""
+    subprocess.run([sys.executable, str(REPO / "profiles" / "make_profiles.py"), "--out", str(folder),
+                    "--no-plots", "long_haul"], check=True, capture_output=True)
+    return folder / "long_haul"
+
+
+def show(r: dict[str, object]) -> None:
+    if "error" in r:
+        print(f"  failed: {r['error']}")
+        return
+    print(f"  {r['manifest']:18s} {r['profile']:10s} {r['engine']:6s} h={r['step_s']:g} s  "
+          f"{r['components']} FMUs, {r['loops']} loops  {r['points']:>9d} points  "
+          f"wall {r['wall_s']:7.2f} s (CPU {r['cpu_s']:.2f} s)  {r['points_per_s']:9.0f} points/s  "
+          f"{r['ns_per_fmu_step']:6.0f} ns/FMU-step  iter {r['mean_iterations']:.2f}  "
+          f"record {r['recorded_points']} pts = {r['record_mb']:.1f} MB  peak RSS {r['peak_rss_mb']:.0f} MB",
+          flush=True)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the mission cases, each in a child process on one core."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--manifest", action="append", type=Path, help="architecture manifest (repeatable)")
+    ap.add_argument("--step", type=float, default=0.01, help="communication step [s] (default 10 ms)")
+    ap.add_argument("--engine", nargs="+", choices=("native", "python"), default=["native"])
+    ap.add_argument("--long-haul", action="store_true", help="also the 8 h long_haul profile at 1 ms")
+    ap.add_argument("--long-step", type=float, default=1e-3)
+    ap.add_argument("--long-decimation", type=int, default=1000)
+    ap.add_argument("--stop", type=float, help="simulate only the first STOP seconds")
+    ap.add_argument("--smoke", action="store_true", help="first 60 s, native engine (CI)")
+    ap.add_argument("--child", nargs=6, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        manifest, profile, step, engine, decimation, stop = args.child
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+        r = one_case(manifest, None if profile == "-" else profile, float(step), engine,
+                     None if decimation == "-" else int(decimation), None if stop == "-" else float(stop))
+        print(json.dumps(r))
+        return 0
+    if args.smoke:
+        args.stop, args.engine = 60.0, ["native"]
+    manifests = args.manifest or list(DEFAULT_MANIFESTS)
+    present = []
+    for m in manifests:
+        if m.is_file():
+            present.append(m)
+        else:
+            print(f"skipped {m}: the manifest does not exist (yet)")
+    stop = "-" if args.stop is None else repr(args.stop)
+    print(f"missions at h = {args.step} s, one core per case")
+    for m in present:
+        for engine in args.engine:
+            show(run_child([str(m), "-", repr(args.step), engine, "-", stop]))
+    if args.long_haul and present:
+        with tempfile.TemporaryDirectory(prefix="vib-longhaul-") as tmp:
+            prof = long_haul_profile(Path(tmp))
+            print(f"long haul at h = {args.long_step} s, recording every {args.long_decimation}th point")
+            for engine in args.engine:
+                show(run_child([str(present[0]), str(prof), repr(args.long_step), engine,
+                                str(args.long_decimation), stop]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
