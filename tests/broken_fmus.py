@@ -17,13 +17,14 @@ code  name        what happens in doStep(t >= fault_time) / get
 4     nan         P_el and I_bus become NaN
 5     abort       calls abort() (SIGABRT)
 6     leak        allocates and touches 16 MiB per step, returns Error when malloc fails
-7     undeclared  like "none", but I_bus reacts to V_bus at the same instant although the
-                  model description says it depends on P_demand only
+8     load        the shared library segfaults in a constructor, when it is loaded
+                  (compiled in only when 8 is the default)
 ====  ==========  ============================================================================
 
 The archive helpers (:func:`rewrite_fmu`, :func:`forge_declared_size`) make hostile variants
 of any FMU: missing binary, path-traversal and absolute entries, symlinks, zip bombs,
-malformed XML, a wrong FMI version.
+malformed XML, a wrong FMI version; :func:`undeclare_feedthrough` makes the Faulty FMU's
+model description hide that ``I_bus`` depends on ``V_bus``.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from vib.fmu_build import build_fmu
 
 FAULTS = {
     "none": 0, "segfault": 1, "hang": 2, "error": 3, "nan": 4, "abort": 5, "leak": 6,
-    "undeclared": 7,
+    "load": 8,
 }  # fmt: skip
 
 _CONFIG = """\
@@ -68,6 +69,10 @@ _MODEL = r"""
 static volatile int *volatile nowhere = NULL;
 static volatile unsigned long spin = 0;
 
+#if FAULT_DEFAULT == 8
+__attribute__((constructor)) static void crashWhenLoaded(void) { *nowhere = 8; }
+#endif
+
 void setStartValues(ModelInstance *comp) {
     M(P_demand) = 10000.0;
     M(V_bus) = 270.0;
@@ -84,7 +89,7 @@ static int active(ModelInstance *comp, int code) {
 
 Status calculateValues(ModelInstance *comp) {
     M(P_el) = M(P_demand);
-    M(I_bus) = M(P_el) / M(V_bus); /* fault 7 only lies about this in the XML */
+    M(I_bus) = M(P_el) / M(V_bus);
     if (active(comp, 4)) {
         M(P_el) = NAN;
         M(I_bus) = NAN;
@@ -178,7 +183,7 @@ _FMI2 = """\
   <ModelStructure>
     <Outputs>
       <Unknown index="3" dependencies="1"/>
-      <Unknown index="4" dependencies="%(i_bus_deps)s"/>
+      <Unknown index="4" dependencies="1 2"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="3"/>
@@ -214,7 +219,7 @@ _FMI3 = """\
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="1"/>
-    <Output valueReference="4" dependencies="%(i_bus_deps)s"/>
+    <Output valueReference="4" dependencies="1 2"/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
   </ModelStructure>
@@ -242,7 +247,7 @@ def build_faulty(work: Path, fmi: int, fault: str = "none", fault_time: float = 
         ``work/<fault>-<fault_time>/fmi<fmi>/Faulty.fmu``.
     """
     code = FAULTS[fault]
-    values = {"fault": code, "fault_time": fault_time, "i_bus_deps": "1" if code == 7 else "1 2"}
+    values = {"fault": code, "fault_time": fault_time}
     root = work / f"{fault}-{fault_time:g}"
     src = root / "src" / "Faulty"
     src.mkdir(parents=True, exist_ok=True)
@@ -269,7 +274,7 @@ class FaultyFMUs:
 
 
 # ---------------------------------------------------------------------------------------
-# Hostile archives
+# Hostile archives and lying model descriptions
 
 Entry = tuple[zipfile.ZipInfo, bytes]
 
@@ -313,6 +318,20 @@ def rewrite_fmu(
         for info, data in extra or []:
             zout.writestr(info, data)
     return dest
+
+
+def undeclare_feedthrough(faulty_fmu: Path, dest: Path) -> Path:
+    """A copy of a Faulty FMU whose ModelStructure says I_bus depends on P_demand only.
+
+    The binary still computes ``I_bus = P_el / V_bus``: an undeclared direct feedthrough.
+    """
+
+    def edit(xml: str) -> str:
+        for old in ('<Unknown index="4" dependencies="1 2"/>', '<Output valueReference="4" dependencies="1 2"/>'):
+            xml = xml.replace(old, old.replace('"1 2"', '"1"'))
+        return xml
+
+    return rewrite_fmu(faulty_fmu, dest, edit_xml=edit)
 
 
 def symlink_entry(name: str, target: str) -> Entry:

@@ -28,7 +28,7 @@ from vib.errors import (
     RunTimeoutError,
     VibError,
 )
-from vib.isolation import isolation_context, run_isolated, simulate_isolated
+from vib.isolation import isolation_context, run_isolated, simulate_isolated, tracking
 
 # ---------------------------------------------------------------------------------------
 # functions that run in the child
@@ -97,6 +97,14 @@ def _environment() -> str | None:
 def _log_a_warning() -> int:
     logging.getLogger("vib.test_child").warning("hello from %s", "the child")
     return 1
+
+
+def _study_like_run(manifest: str) -> float:
+    """What a study's worker does: its own simulate() call, with tracking()."""
+    from vib.simulation import simulate
+
+    result = simulate(manifest, **tracking())
+    return float(result.signal("generator.P_shaft")[-1])
 
 
 def _temp_dir() -> str:
@@ -339,3 +347,12 @@ def test_other_runs_complete_after_one_crashes_or_hangs(tmp_path, built_fmus, fa
         np.testing.assert_allclose(o.signal("generator.P_shaft"), shaft, rtol=1e-9)  # type: ignore[attr-defined]
     # every child's extracted FMUs were removed, also after the crashes and the kill
     assert list((tmp_path / "tmp").iterdir()) == []
+
+
+def test_tracking_names_the_fmu_in_a_function_of_its_own(tmp_path, built_fmus, faulty) -> None:
+    good = _manifest(tmp_path, built_fmus, faulty, 2, 0)
+    assert run_isolated(_study_like_run, str(good), timeout=60) == pytest.approx(_expected_good_run()[1], rel=1e-9)
+    crash = _manifest(tmp_path, built_fmus, faulty, 2, 1, fault_time=0.12)
+    with pytest.raises(FMUCrashError, match=r"^FMU load \(Faulty\.fmu\) crashed with signal 11 \(SIGSEGV\) near t=0\.120000 s$"):
+        run_isolated(_study_like_run, str(crash), timeout=60)
+    assert tracking() == {}  # outside an isolated run it changes nothing

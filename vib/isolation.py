@@ -20,7 +20,8 @@ ctypes fields, so that the master's ``tracker.instance = i`` / ``tracker.time = 
 plain memory writes) and announces its components' names and files to the parent through a
 pipe (:meth:`IsolationContext.announce`) before it calls into them, so the parent can still
 name the culprit after the child is gone. :func:`simulate_isolated` wires this into
-:func:`vib.simulation.simulate`.
+:func:`vib.simulation.simulate`; a function of its own that runs under :func:`run_isolated`
+gets the same with ``simulate(..., **tracking())``.
 
 A :class:`~vib.errors.VibError` raised in the child is raised again in the parent with the
 same type, message and attributes (the child's traceback is attached as a note); the
@@ -67,6 +68,7 @@ __all__ = [
     "isolation_context",
     "run_isolated",
     "simulate_isolated",
+    "tracking",
 ]
 
 _log = logging.getLogger(__name__)
@@ -471,6 +473,25 @@ class _TrackingFactory:
         return FMUComponent(plan.name, plan.info, plan.parameters)
 
 
+def tracking(factory: Callable[..., Any] | None = None) -> dict[str, Any]:
+    """Keyword arguments for :func:`vib.simulation.simulate` that name a crashing FMU.
+
+    Inside :func:`run_isolated`, ``simulate(arch, profile, **tracking())`` announces each
+    component to the parent and passes the shared :class:`Tracker`, so that a crash reads
+    ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``. In a normal
+    process it returns ``{"factory": factory}`` (or ``{}``) and changes nothing.
+
+    Parameters
+    ----------
+    factory
+        A component factory to wrap (default: FMU instances).
+    """
+    context = isolation_context()
+    if context is None:
+        return {} if factory is None else {"factory": factory}
+    return {"factory": _TrackingFactory(context, factory), "tracker": context.tracker}
+
+
 def _simulate_child(
     manifest: str | Path | Architecture,
     profile: str | Path | None,
@@ -478,10 +499,7 @@ def _simulate_child(
 ) -> RunResult:
     from vib.simulation import simulate
 
-    context = isolation_context()
-    assert context is not None
-    factory = _TrackingFactory(context, kwargs.pop("factory", None))
-    return simulate(manifest, profile, factory=factory, tracker=context.tracker, **kwargs)
+    return simulate(manifest, profile, **tracking(kwargs.pop("factory", None)), **kwargs)
 
 
 def simulate_isolated(
