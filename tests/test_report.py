@@ -1,0 +1,391 @@
+"""``vib report``: an HTML page and its PNG figures for a study folder or a run folder."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+from html.parser import HTMLParser
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vib.errors import ReportError
+from vib.study import plan_study, run_study
+
+ROOT = Path(__file__).resolve().parent.parent
+SEED = ROOT / "architectures" / "seed_example.yaml"
+DIRECT = ROOT / "architectures" / "seed_example_direct.yaml"
+
+
+class _Links(HTMLParser):
+    """Every tag name and every src/href value of a page (independent of vib.report)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.tags: list[str] = []
+        self.links: list[str] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        self.tags.append(tag)
+        self.links += [v or "" for k, v in attrs if k in ("src", "href")]
+
+
+def parse(page: Path) -> _Links:
+    parser = _Links()
+    parser.feed(page.read_text(encoding="utf-8"))
+    return parser
+
+
+@pytest.fixture(scope="module")
+def study(built_fmus, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The seed example, inverse and direct, plus a run that fails: a real three-run study."""
+    root = tmp_path_factory.mktemp("report_study")
+    # the seed manifest with a generator that refuses the spool speed (omega_min above it):
+    # fmi2DoStep returns Error at the first step, so the study records a failed run
+    broken = root / "broken_generator.yaml"
+    broken.write_text(
+        SEED.read_text()
+        .replace("name: seed_example", "name: broken_generator")
+        .replace("../profiles/seed_example", str(ROOT / "profiles" / "seed_example"))
+        .replace("R_source: 0.44}", "R_source: 0.44, omega_min: 1.0e6}")
+    )
+    out = root / "study"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+        plan = plan_study([SEED, DIRECT, broken], out)
+        result = run_study(plan, out, workers=2, quiet=True)
+    assert [o.status for o in result.outcomes] == ["ok", "ok", "failed"]
+    return out
+
+
+@pytest.fixture(scope="module")
+def report(study: Path) -> Path:
+    from vib.report import write_report
+
+    return write_report(study, study.parent / "report")
+
+
+def run_folder(study: Path, architecture: str) -> Path:
+    state = json.loads((study / "study.json").read_text())
+    (entry,) = [r for r in state["runs"] if r["architecture"] == architecture]
+    return study / entry["folder"]
+
+
+def summary(study: Path, architecture: str) -> dict:
+    return json.loads((run_folder(study, architecture) / "summary.json").read_text())
+
+
+def table_after(page: str, heading: str) -> list[list[str]]:
+    """The rows (cells as text) of the first table after a heading."""
+
+    class Cells(HTMLParser):
+        def __init__(self) -> None:
+            super().__init__()
+            self.rows: list[list[str]] = []
+            self.cell: list[str] | None = None
+
+        def handle_starttag(self, tag: str, attrs: object) -> None:
+            if tag == "tr":
+                self.rows.append([])
+            elif tag in ("td", "th"):
+                self.cell = []
+
+        def handle_endtag(self, tag: str) -> None:
+            if tag in ("td", "th") and self.cell is not None:
+                self.rows[-1].append("".join(self.cell))
+                self.cell = None
+
+        def handle_data(self, data: str) -> None:
+            if self.cell is not None:
+                self.cell.append(data)
+
+    rest = page[page.index(heading):]
+    parser = Cells()
+    parser.feed(rest[rest.index("<table>"):rest.index("</table>") + len("</table>")])
+    return parser.rows
+
+
+# --- the page and its figures --------------------------------------------------------------
+
+
+def test_every_figure_is_a_readable_non_blank_png(report: Path) -> None:
+    import matplotlib.image
+
+    pngs = sorted(report.parent.glob("*.png"))
+    names = {p.name for p in pngs}
+    # inverse (r01) and direct (r02) each: the mission view and the Fig. 11 view of the one
+    # probe; the failed run (r03) has none; one energy/fuel figure; one direct-vs-inverse
+    assert names == {
+        "energy_fuel.png",
+        "direct_vs_inverse_01.png",
+        "r01-seed_example-domains.png",
+        "r01-seed_example-engine_shaft.png",
+        "r02-seed_example_direct-domains.png",
+        "r02-seed_example_direct-engine_shaft.png",
+    }
+    for png in pngs:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png.name
+        assert 10_000 < png.stat().st_size < 400_000, png.name
+        image = matplotlib.image.imread(png)
+        height, width = image.shape[:2]
+        assert width >= 700 and height >= 250, png.name  # 100 dpi: 7 x 2.5 inch or more
+        rgb = image[..., :3]
+        # not blank: dark ink (lines, text) on a light background, and several colours
+        assert np.ptp(rgb) > 0.8, png.name
+        assert 0.005 < np.mean(rgb.max(axis=2) < 0.5) < 0.5, png.name
+        codes = np.round(rgb * 255).astype(np.uint32)
+        colours = np.unique((codes[..., 0] << 16) | (codes[..., 1] << 8) | codes[..., 2])
+        assert colours.size > 50, png.name
+
+
+def test_the_page_links_only_to_the_figures_it_wrote(report: Path) -> None:
+    links = parse(report)
+    text = report.read_text(encoding="utf-8")
+    pngs = {p.name for p in report.parent.glob("*.png")}
+    # every reference is a file name in the report folder, and every figure is shown
+    assert links.links
+    assert all("/" not in link and "\\" not in link and ":" not in link for link in links.links)
+    assert set(links.links) == pngs
+    assert all((report.parent / link).is_file() for link in links.links)
+    # self-contained: no script, no stylesheet link, no URL anywhere
+    assert "script" not in links.tags
+    assert "link" not in links.tags
+    for scheme in ("http://", "https://", "file://", "//"):
+        assert scheme not in text
+    assert sorted(p.name for p in report.parent.iterdir()) == sorted([*pngs, "report.html"])
+
+
+def test_fig11_shows_the_seed_criteria(study: Path) -> None:
+    from vib.report import _figure_criteria, _run_from_folder
+
+    run = _run_from_folder(run_folder(study, "seed_example"))
+    crit = run.summary["criteria"]["engine_shaft"]
+    fig = _figure_criteria(run, "engine_shaft", ())
+    ax = fig.axes[0]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    peak_kw, avg_kw = crit["peak_W"] / 1e3, crit["average_W"] / 1e3
+    assert set(lines) == {
+        "P(t)",
+        "P_f(t): moving average over T = 2 s",
+        "running peak max P_f(τ), t0+T ≤ τ ≤ t\n(equals P_peak only at t = te)",
+        f"P_avg = {avg_kw:.4g} kW",
+        f"P_peak = {peak_kw:.4g} kW",
+        f"peak at t = {crit['peak_time_s']:.4g} s",
+    }
+    assert "window T = 2 s" in fig.get_suptitle()
+    assert ax.get_ylabel() == "power [kW]"
+    # the horizontal lines are the summary's criteria, in kW
+    assert lines[f"P_avg = {avg_kw:.4g} kW"].get_ydata()[0] == pytest.approx(avg_kw, rel=1e-15)
+    assert lines[f"P_peak = {peak_kw:.4g} kW"].get_ydata()[0] == pytest.approx(peak_kw, rel=1e-15)
+    marker = lines[f"peak at t = {crit['peak_time_s']:.4g} s"]
+    assert marker.get_xdata()[0] == pytest.approx(crit["peak_time_s"], rel=1e-15)  # s axis: 50 s run
+    # the running peak ends at P_peak (t = te) and never decreases; P_f at the samples never
+    # exceeds the exact peak, which lies between samples (10 ms grid, P_f is C1: the sampled
+    # maximum is within 1e-3 relative of it for this smooth signal)
+    running = lines["running peak max P_f(τ), t0+T ≤ τ ≤ t\n(equals P_peak only at t = te)"].get_ydata()
+    assert running[-1] == pytest.approx(peak_kw, rel=1e-12)
+    assert np.all(np.diff(running) >= 0.0)
+    p_f = lines["P_f(t): moving average over T = 2 s"]
+    assert p_f.get_xdata()[0] == pytest.approx(2.0, abs=1e-12)  # P_f starts at t0 + T
+    assert max(p_f.get_ydata()) <= peak_kw * (1 + 1e-12)
+    assert max(p_f.get_ydata()) == pytest.approx(peak_kw, rel=1e-3)
+
+
+# --- the numbers on the page ----------------------------------------------------------------
+
+
+def test_direct_vs_inverse_energy_and_tracking_error(study: Path, report: Path) -> None:
+    page = report.read_text(encoding="utf-8")
+    heading = "<h2>Direct vs inverse model: seed_example_direct vs seed_example</h2>"
+    assert heading in page
+    e_inv = summary(study, "seed_example")["criteria"]["engine_shaft"]["energy_J"]
+    e_dir = summary(study, "seed_example_direct")["criteria"]["engine_shaft"]["energy_J"]
+    rows = table_after(page, heading)
+    assert rows[0] == ["probe", "E inverse [J]", "E direct [J]", "ΔE [J]", "ΔE [%]"]
+    assert rows[1] == ["engine_shaft", f"{e_inv:.6g}", f"{e_dir:.6g}", f"{e_dir - e_inv:.4g}",
+                       f"{100 * (e_dir - e_inv) / e_inv:.3g}"]
+    # the direct model draws more (its controller's error and effort): a few per cent
+    assert 0.01 < (e_dir - e_inv) / e_inv < 0.2
+    # tracking error: demand - actual of the direct run's surface angle, in degrees
+    frame = pd.read_parquet(run_folder(study, "seed_example_direct") / "timeseries.parquet")
+    error_deg = np.degrees(frame["ema.phi_demand"] - frame["ema.phi"])
+    rms = float(np.sqrt(np.mean(error_deg**2)))
+    assert (f"tracking error of ema.phi (demand − actual): max |e| = {np.max(np.abs(error_deg)):.3g} "
+            f"deg, RMS {rms:.3g} deg") in page
+
+
+def test_comparison_is_ranked_with_the_failed_run_last(study: Path, report: Path) -> None:
+    page = report.read_text(encoding="utf-8")
+    rows = table_after(page, "<h2>Comparison</h2>")
+    head, body = rows[0], rows[1:]
+    col = {name: i for i, name in enumerate(head)}
+    # seed_example burns less fuel than its direct counterpart: rank 1; the failed run last
+    assert [(r[col["rank"]], r[col["architecture"]]) for r in body] == [
+        ("1", "seed_example"), ("2", "seed_example_direct"), ("-", "broken_generator")]
+    s = summary(study, "seed_example")
+    first = body[0]
+    assert first[col["mechanical E [kWh]"]] == f"{s['domains']['mechanical']['energy_J'] / 3.6e6:.4g}"
+    assert first[col["total peak [kW]"]] == f"{s['total']['peak_W'] / 1e3:.4g}"
+    assert first[col["fuel Δ [kg]"]] == f"{s['fuel']['delta_kg']:.4g}"
+    assert first[col["peak engine_shaft [kW]"]] == f"{s['criteria']['engine_shaft']['peak_W'] / 1e3:.4g}"
+    assert body[2][col["status"]].startswith("failed: ")
+    assert "generator" in body[2][col["status"]]
+
+
+def test_failed_run_is_shown_with_its_error_and_loops_are_listed(study: Path, report: Path) -> None:
+    page = report.read_text(encoding="utf-8")
+    state = json.loads((study / "study.json").read_text())
+    error = next(r["error"] for r in state["runs"] if r["status"] == "failed")
+    section = page[page.index("<h2>Run broken_generator</h2>"):]
+    assert '<p class="error">failed: ' in section
+    assert error.splitlines()[0][:60] in section.replace("&gt;", ">").replace("&#x27;", "'")
+    rows = table_after(page, "<h2>Loop statistics</h2>")
+    loops = summary(study, "seed_example")["loops"]
+    (name, stats), = loops.items()
+    assert rows[1][:6] == ["seed_example", name.partition(": ")[0], "ema, generator",
+                           f"{stats['mean_iterations']:.3g}", str(stats["max_iterations"]),
+                           f"{stats['max_residual']:.3g}"]
+    assert [r[0] for r in rows[1:]] == ["seed_example", "seed_example_direct"]
+
+
+# --- single runs, pairs given by hand, refusals ----------------------------------------------
+
+
+def test_report_of_one_run_folder(study: Path, tmp_path: Path) -> None:
+    from vib.report import write_report
+
+    page = write_report(run_folder(study, "seed_example"), tmp_path / "one")
+    assert sorted(p.name for p in page.parent.glob("*.png")) == [
+        "energy_fuel.png", "r01-seed_example-domains.png", "r01-seed_example-engine_shaft.png"]
+    text = page.read_text(encoding="utf-8")
+    assert "Direct vs inverse" not in text
+    assert "from the runs&#x27; summaries" in text
+    assert set(parse(page).links) == {p.name for p in page.parent.glob("*.png")}
+
+
+def test_pair_given_by_folder_path_and_unknown_pair(study: Path, tmp_path: Path) -> None:
+    from vib.report import write_report
+
+    inverse, direct = run_folder(study, "seed_example"), run_folder(study, "seed_example_direct")
+    # a run folder report, paired with a run folder given by path: it joins the report
+    page = write_report(inverse, tmp_path / "pair", pair=[str(inverse), str(direct)])
+    text = page.read_text(encoding="utf-8")
+    assert "Direct vs inverse model: seed_example_direct vs seed_example" in text
+    assert (page.parent / "direct_vs_inverse_01.png").is_file()
+    with pytest.raises(ReportError, match=r"--pair 'nope': no run of .*study has this folder name, "
+                       r"run id, label or architecture, and it is not a run folder \(runs: "):
+        write_report(study, tmp_path / "bad", pair=["seed_example", "nope"])
+    with pytest.raises(ReportError, match=r"--pair: run .*broken_generator.* has no results \(status failed\)"):
+        write_report(study, tmp_path / "bad", pair=["seed_example", "broken_generator"])
+    assert not (tmp_path / "bad").exists()
+
+
+def test_no_overwrite_without_force_and_force_replaces_everything(study: Path, tmp_path: Path) -> None:
+    from vib.report import write_report
+
+    out = tmp_path / "rep"
+    first = write_report(run_folder(study, "seed_example_direct"), out)
+    old = first.read_bytes()
+    stamp = first.stat().st_mtime_ns
+    with pytest.raises(ReportError, match=r"rep/report\.html: a report exists; pass --force to replace it"):
+        write_report(study, out)
+    assert first.read_bytes() == old
+    assert first.stat().st_mtime_ns == stamp
+    # figures without a page are protected too
+    (tmp_path / "figs").mkdir()
+    (tmp_path / "figs" / "energy_fuel.png").write_bytes(b"mine")
+    with pytest.raises(ReportError, match=r"figs: holds energy_fuel\.png \(and 0 more figures\); pass --force"):
+        write_report(study, tmp_path / "figs")
+    assert (tmp_path / "figs" / "energy_fuel.png").read_bytes() == b"mine"
+    # --force: the study's report replaces the single run's, and the old run's figures
+    # (r01-seed_example_direct-*, now r02-*) are removed; nothing is left but the new report
+    page = write_report(study, out, force=True)
+    assert page.read_bytes() != old
+    assert not list(out.glob("r01-seed_example_direct-*"))
+    assert {p.name for p in out.glob("*.png")} == set(parse(page).links)
+    assert not list(out.glob(".*"))  # no temporary files left
+
+
+def test_neither_study_nor_run_folder(tmp_path: Path) -> None:
+    from vib.report import write_report
+
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    with pytest.raises(ReportError, match=r"empty: neither a study folder \(no study\.json, written by "
+                       r"vib compare\) nor a run folder \(no summary\.json, written by vib run\)"):
+        write_report(empty)
+    assert list(empty.iterdir()) == []
+    with pytest.raises(ReportError, match=r"missing: no such folder"):
+        write_report(tmp_path / "missing")
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "study.json").write_text('{"runs": [\n  {"folder": "x",}\n]}')
+    with pytest.raises(ReportError, match=r"bad/study\.json:2: not valid JSON"):
+        write_report(bad)
+    (bad / "study.json").write_text('{"runs": {}}')
+    with pytest.raises(ReportError, match=r"bad/study\.json: expected an object with a 'runs' list"):
+        write_report(bad)
+    assert not (bad / "report").exists()
+
+
+def test_command_line_functions(study: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from vib.report import add_report_parser, report_command
+
+    parser = argparse.ArgumentParser(prog="vib")
+    add_report_parser(parser.add_subparsers(dest="command"))
+    out = tmp_path / "cli"
+    args = parser.parse_args(["report", str(study), "--out", str(out), "--pair", "seed_example",
+                              "seed_example_direct"])
+    assert args.handler is report_command
+    assert report_command(args) == 0
+    assert capsys.readouterr().out == f"{out / 'report.html'}\n"
+    assert (out / "direct_vs_inverse_01.png").is_file()
+    again = parser.parse_args(["report", str(study), "--out", str(out)])
+    with pytest.raises(ReportError, match="a report exists"):
+        report_command(again)
+    assert report_command(parser.parse_args(["report", str(study), "--out", str(out), "--force"])) == 0
+
+
+def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(study: Path, tmp_path: Path) -> None:
+    from vib.report import write_report
+
+    folder = tmp_path / "moved"
+    shutil.copytree(run_folder(study, "seed_example"), folder)
+    s = json.loads((folder / "summary.json").read_text())
+    s["provenance"]["profile"]["file"] = str(tmp_path / "gone.csv")
+    (folder / "summary.json").write_text(json.dumps(s))
+    page = write_report(folder)
+    assert page == folder / "report" / "report.html"
+    assert "flight phases not shown: cannot load the profile:" in page.read_text(encoding="utf-8")
+    assert (folder / "report" / "r01-seed_example-domains.png").is_file()
+
+
+# --- plotting helpers -----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", ["random", "ties", "steps", "nan"])
+@pytest.mark.parametrize("n", [20_001, 57_001, 1_000_003], ids=["just-over", "95min-at-0.1s", "1e6"])
+def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -> None:
+    from vib.report import _MAX_POINTS, _envelope
+
+    rng = np.random.default_rng(n)
+    t = np.arange(n) * 0.1
+    v = {"random": rng.normal(size=n), "ties": np.round(rng.normal(size=n)),
+         "steps": np.repeat(rng.normal(size=n // 100 + 1), 100)[:n], "nan": rng.normal(size=n)}[kind]
+    if kind == "nan":
+        v[rng.integers(0, n, 5)] = np.nan
+    tx, vx = _envelope(t, v)
+    # reference: bin by bin, np.argmin / np.argmax (first occurrence; NaN wins), time order
+    edges = np.linspace(0, n, _MAX_POINTS // 2 + 1).astype(np.int64)
+    idx = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        lo, hi = a + int(np.argmin(v[a:b])), a + int(np.argmax(v[a:b]))
+        idx += sorted((lo, hi))
+    np.testing.assert_array_equal(tx, t[idx])
+    np.testing.assert_array_equal(vx, v[idx])
+    assert tx.size == _MAX_POINTS
+    short = np.arange(10.0)
+    assert _envelope(short, short)[0] is short  # short series are drawn as they are
