@@ -20,10 +20,11 @@ components:
     parameters:
       # bore 145 mm (DOMAIN.md §2.1 [V-sim] FBW A320GearFactory): pi/4 * 0.145^2
       A_piston: 0.01651299638543135
-      # lever arm chosen so that the profile's 8 deg/s retraction (80 deg in 10 s, DOMAIN.md
-      # §2.1: 8-12 s) at mid-travel draws the FBW maximum flow 0.17 gal/s = 6.435e-4 m3/s:
-      # r = Q / (A * phi_dot) = 6.435e-4 / (0.016513 * 0.139626) [D]
-      r_arm: 0.27910576735726816
+      # lever arm chosen so that the profile's retraction (80 deg in about 10 s, DOMAIN.md
+      # §2.1: 8-12 s; its rounded ramp peaks at 80/9 deg/s = 0.155140 rad/s) draws the FBW
+      # maximum flow 0.17 gal/s = 6.4352e-4 m3/s at mid-travel:
+      # r = Q / (A * phi_dot) = 6.4352e-4 / (0.016513 * 0.155140) [D]
+      r_arm: 0.25119519062154133
       phi_0: 0.6981317007977318    # 40 deg, mid-travel: rod perpendicular to the lever there
       J_surface: 2777.25           # leg 700 kg, 3.45 m (DOMAIN.md §2.1 [V-sim]): m L^2 / 3 [D]
   nlg:
@@ -32,8 +33,8 @@ components:
     description: nose-gear retraction actuator, same swing and timing as the main gear
     parameters:
       A_piston: 0.004926519935653371   # bore 79.2 mm (DOMAIN.md §2.1 [V-sim]): pi/4 * 0.0792^2
-      # max flow 0.053 gal/s = 2.006e-4 m3/s at 8 deg/s (as for the MLG) [D]
-      r_arm: 0.2916630414085783
+      # max flow 0.053 gal/s = 2.0063e-4 m3/s at 80/9 deg/s (as for the MLG) [D]
+      r_arm: 0.26249673726772044
       phi_0: 0.6981317007977318
       J_surface: 600.25            # leg 300 kg, 2.45 m (DOMAIN.md §2.1 [V-sim]): m L^2 / 3 [D]
   flap_1:
