@@ -79,7 +79,9 @@ def mean(run: RunResult, name: str) -> float:
     [(CONVENTIONAL, 36), (MORE_ELECTRIC, 38)],
     ids=["conventional", "more_electric"],
 )
-def test_point_manifests_validate_with_one_tear_per_loop(build_env, path: Path, n_components: int) -> None:
+def test_point_manifests_validate_with_one_tear_per_loop(
+    build_env: Path, path: Path, n_components: int
+) -> None:
     wired = validate(path)
     arch = wired.architecture
     assert arch.name == path.stem
@@ -120,11 +122,14 @@ def test_every_slot_variant_validates_in_the_template(build_env, slot: str, vari
     ],
     ids=["conventional", "more_electric"],
 )  # fmt: skip
-def test_point_manifests_are_feasible_points_of_the_space(path: Path, choice: dict[str, str]) -> None:
+def test_point_manifests_are_feasible_points_of_the_space(
+    path: Path, choice: dict[str, str]
+) -> None:
     space = load_space(SPACE)
     assert space.infeasible(choice) is None
     point = load_architecture(path)
-    built = load_architecture(space.template, substitutions={s: str(space.slots[s][v]) for s, v in choice.items()})
+    subs = {s: str(space.slots[s][v]) for s, v in choice.items()}
+    built = load_architecture(space.template, substitutions=subs)
     assert point.components == built.components
     assert point.nodes == built.nodes
     assert point.connections == built.connections
@@ -149,13 +154,15 @@ def test_design_space_counts() -> None:
     assert len(feasible) == 3 + 18 + 18
     by_gen = {g: sum(c["generation"] == g for c in feasible) for g in ("idg_ac", "vfsg_ac", "dc")}
     assert by_gen == {"idg_ac": 3, "vfsg_ac": 18, "dc": 18}
-    assert all(c["ecs"] == "bleed" and c["hydraulics"] == "edp" for c in feasible if c["generation"] == "idg_ac")
+    idg = [c for c in feasible if c["generation"] == "idg_ac"]
+    assert all(c["ecs"] == "bleed" and c["hydraulics"] == "edp" for c in idg)
 
 
 @pytest.mark.parametrize(
     ("change", "reason"),
     [
-        ({"ecs": "electric", "ice_protection": "electric"}, "an electric ECS needs large generators"),
+        ({"ecs": "electric", "ice_protection": "electric"},
+         "an electric ECS needs large generators"),
         ({"hydraulics": "emp"}, "electric motor pumps need large generators"),
         ({"ice_protection": "electric"}, "electro-thermal wing ice protection adds 75 kW"),
         ({"generation": "dc", "ecs": "electric"}, "only for wing anti-ice is not a sensible"),
@@ -183,8 +190,9 @@ def test_engine_offtake_balances_the_gearbox_pads(runs, arch_name: str, slice_na
     for i in (1, 2):
         pump = run.signal(f"hydraulics/pump_{i}.P_shaft") if arch_name == "conventional" else 0.0
         pads = run.signal(f"generation/gen_{i}.P_shaft") + pump
-        np.testing.assert_allclose(run.signal(f"gearbox_{i}.P_offtake"), pads / ETA_GEARBOX, rtol=1e-12)
-        np.testing.assert_array_equal(run.signal(f"engine_{i}.P_shaft"), run.signal(f"gearbox_{i}.P_offtake"))
+        offtake = run.signal(f"gearbox_{i}.P_offtake")
+        np.testing.assert_allclose(offtake, pads / ETA_GEARBOX, rtol=1e-12)
+        np.testing.assert_array_equal(run.signal(f"engine_{i}.P_shaft"), offtake)
 
 
 def test_conventional_cruise_electrical_load_and_idg_losses(runs) -> None:
@@ -210,7 +218,8 @@ def test_conventional_cruise_bleed_flow_and_power(runs) -> None:
     for i in (1, 2):
         np.testing.assert_allclose(run.signal(f"engine_{i}.mdot_bleed"), pack, rtol=1e-12)
         # DOMAIN.md §4.2: 0.53 kg/s * 1005 * 256 K = 136 kW per pack (without trim)
-        np.testing.assert_allclose(run.signal(f"bleed_power_{i}"), pack * 1005 * (473.15 - 216.65), rtol=1e-12)
+        power = pack * 1005 * (473.15 - 216.65)
+        np.testing.assert_allclose(run.signal(f"bleed_power_{i}"), power, rtol=1e-12)
     assert 0.50 < pack < 0.56  # DOMAIN.md §4.1: 0.5-0.53 kg/s per pack, plus trim
 
 
@@ -276,11 +285,15 @@ def test_hydraulic_power_at_takeoff_and_in_cruise(runs, profile: Profile) -> Non
     assert q_max == pytest.approx(0.17 * 3.785411784e-3 + 5e-6, rel=3e-4)
     # circuit 1 flow = the consumers' flows with their multiplicities (rudder x2 for G+B,
     # spoilers 2-5 x4, main gear legs x2)
-    flows = {"flight_controls/aileron_l": 1, "flight_controls/elevator_l": 1, "flight_controls/rudder_1": 2,
-             "flight_controls/spoiler_l": 4, "gear_flaps/mlg": 2, "gear_flaps/nlg": 1, "gear_flaps/flap_1": 1}  # fmt: skip
+    flows = {
+        "flight_controls/aileron_l": 1, "flight_controls/elevator_l": 1,
+        "flight_controls/rudder_1": 2, "flight_controls/spoiler_l": 4,
+        "gear_flaps/mlg": 2, "gear_flaps/nlg": 1, "gear_flaps/flap_1": 1,
+    }  # fmt: skip
     demand = sum(n * run.signal(f"{c}.Q") for c, n in flows.items())
     # the tear variable converges to the solver's tolerances: 1e-10 relative, 1e-12 absolute
-    np.testing.assert_allclose(run.signal("hydraulics/pump_1.Q_demand"), demand, rtol=1e-10, atol=1e-12)
+    q_pump = run.signal("hydraulics/pump_1.Q_demand")
+    np.testing.assert_allclose(q_pump, demand, rtol=1e-10, atol=1e-12)
     # cruise: the pumps' shaft power (leakage, case drain, drag, small surface motions) is in
     # DOMAIN.md §2.3's climb/cruise 3-8 kW
     cruise = runs["conventional", "cruise"]
