@@ -86,3 +86,9 @@ def test_seed_criteria_window(seed_runs) -> None:
     _t, at_peak = filtered_power(res.time, res.signal("generator.P_shaft"), 2.0, at=[c["peak_time_s"]])
     assert at_peak[0] == pytest.approx(c["peak_W"], rel=1e-12)
     assert t_f[0] == pytest.approx(2.0)
+
+
+def test_native_kernel_and_python_reference_agree_bit_for_bit(seed_runs, build_dir) -> None:
+    python = simulate(SEED, engine="python")
+    np.testing.assert_array_equal(python.values, seed_runs[2].values)
+    np.testing.assert_array_equal(python.loop_iterations, seed_runs[2].loop_iterations)

@@ -88,7 +88,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         arch = arch.with_fmi_version(args.fmi_version)
     result, summary = run_to_folder(
         arch, out, profile=args.profile, force=args.force,
-        start=args.start, stop=args.stop, step=args.step,
+        start=args.start, stop=args.stop, step=args.step, engine=args.engine,
     )
     print(f"{result.architecture.name}: {result.n_steps} steps in {result.wall_time:.2f} s -> {out}")
     print(_format_criteria(summary))
@@ -204,6 +204,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--step", type=float, default=None, help="communication step [s]")
     p.add_argument("--fmi-version", type=int, choices=(2, 3), default=None,
                    help="build and use the reference FMUs for this FMI version (default 2)")
+    p.add_argument("--engine", choices=("auto", "native", "python"), default="auto",
+                   help="stepping engine: native C kernel, the Python reference, or auto (default)")
     p.set_defaults(handler=_cmd_run)
 
     p = sub.add_parser("compare", help="run and compare architectures x profiles (x parameter sets)")

@@ -100,6 +100,7 @@ def simulate(
     infos: Mapping[str, ModelInfo] | None = None,
     progress: Callable[[float], None] | None = None,
     tracker: Any = None,
+    engine: str = "auto",
 ) -> RunResult:
     """Run one architecture over a profile.
 
@@ -115,6 +116,9 @@ def simulate(
         For tests: create components and give model information without FMUs.
     progress, tracker
         See :func:`vib.master.simulate_wired`.
+    engine
+        ``"auto"`` (native kernel when it can run the system, else Python), ``"native"`` or
+        ``"python"`` (the reference implementation).
 
     Returns
     -------
@@ -126,7 +130,9 @@ def simulate(
     comps = dict(infos) if infos is not None else load_components(arch)
     wired = wire(arch, comps, prof)
     grid = make_grid(wired, prof, start, stop, step)
-    result = simulate_wired(wired, prof, grid, factory=factory, progress=progress, tracker=tracker)
+    result = simulate_wired(
+        wired, prof, grid, factory=factory, progress=progress, tracker=tracker, engine=engine  # type: ignore[arg-type]
+    )
     return replace(result, provenance=provenance(arch, comps, prof, grid))
 
 
