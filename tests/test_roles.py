@@ -239,3 +239,18 @@ def test_get_set_state_is_recommended_for_loop_roles(built_fmus, tmp_path: Path,
     assert report.passed  # a warning does not fail the contract
     bleed = check_role(read_model_info(built_fmus["ECSPack", fmi]), "bleed_load")
     assert not any(r.name.startswith("canGetAndSetFMUstate") for r in bleed.requirements)
+
+
+def test_the_role_table_in_the_docs_matches_the_roles() -> None:
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "vendor_fmus.md").read_text(encoding="utf-8")
+    rows = [line for line in doc.splitlines() if line.startswith("| `")]
+    documented = {}
+    for row in rows:
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        name = re.findall(r"`(\w+)`", cells[0])[0]
+        documented[name] = (set(re.findall(r"`(\w+)`", cells[1])), set(re.findall(r"`(\w+)`", cells[2])))
+    assert set(documented) == set(ROLES)
+    for name, (inputs, outputs) in documented.items():
+        role = ROLES[name]
+        assert inputs == {v.name for v in role.inputs if v.required}, name
+        assert outputs == {v.name for v in role.outputs if v.required}, name

@@ -117,7 +117,7 @@ def platform_name(fmi_major: int) -> str:
 
 
 def _library_suffix() -> str:
-    import fmpy
+    import fmpy  # type: ignore[import-untyped]
 
     return str(fmpy.sharedLibraryExtension)
 

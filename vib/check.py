@@ -634,19 +634,28 @@ def check_fmu(
         raise VibError(msg)
     role_name = the_role.name if the_role is not None else None
     params = dict(parameters or {})
-    base = {"fmu": path, "role": role_name, "mapping": mapping, "nominal": dict(nominal or {}),
-            "parameters": params}  # fmt: skip
     reqs: list[Requirement] = []
+    identity: dict[str, str] = {}
+
+    def done(error: str | None = None) -> CheckReport:
+        order = {"archive": 0, "model description": 1, "binary": 2, _FEEDTHROUGH: 5}
+        ordered = sorted(reqs, key=lambda r: order.get(r.group, 3 if r.group.startswith("role") else 4))
+        return CheckReport(
+            fmu=path, role=role_name, mapping=mapping, requirements=tuple(ordered), error=error,
+            fmi_version=identity.get("fmi_version"), model_identifier=identity.get("model_identifier"),
+            nominal=dict(nominal or {}), parameters=params,
+        )  # fmt: skip
+
     try:
         archive = inspect_archive(path, max_total_bytes=max_total_bytes, max_files=max_files, require_binary=False)
     except FMULoadError as e:
-        return CheckReport(requirements=(), error=str(e), **base)  # type: ignore[arg-type]
+        return done(str(e))
     reqs.append(
         Requirement("archive", "safe to extract", "PASS",
                     f"no unsafe entries, <= {_fmt_bytes(max_total_bytes)}, <= {max_files} files",
                     f"{archive.files} files, {_fmt_bytes(archive.total_bytes)}")
     )  # fmt: skip
-    info_fields = {"fmi_version": archive.fmi_version, "model_identifier": archive.model_identifier}
+    identity.update(fmi_version=archive.fmi_version, model_identifier=archive.model_identifier)
     run = _isolated_runner(timeout) if isolate else _in_process
     try:
         with extracted(path, max_total_bytes=max_total_bytes, max_files=max_files, require_binary=False) as folder:
@@ -658,14 +667,14 @@ def check_fmu(
             except FMULoadError as e:
                 reqs.append(Requirement("model description", "readable by vib", "FAIL",
                                         "a co-simulation model description vib can read", str(e)))  # fmt: skip
-                return CheckReport(requirements=tuple(reqs), **base, **info_fields)  # type: ignore[arg-type]
+                return done()
             binary_reqs, loads = _binary_checks(
                 path, folder, archive.binary, archive.platforms, archive.major, archive.fmi_version,
                 info.can_get_set_state, run,
             )
             reqs += binary_reqs
     except FMULoadError as e:  # extraction failed after the checks passed (corrupt data)
-        return CheckReport(requirements=tuple(reqs), error=str(e), **base, **info_fields)  # type: ignore[arg-type]
+        return done(str(e))
     for name in params:
         var = info.variables.get(name)
         ok = var is not None and var.causality == "parameter"
@@ -675,7 +684,7 @@ def check_fmu(
                         else "present" if ok else "no such variable")
         )  # fmt: skip
     if any(r.group == "smoke" and r.status == "FAIL" for r in reqs):
-        return CheckReport(requirements=tuple(reqs), **base, **info_fields)  # type: ignore[arg-type]
+        return done()
     resolved: dict[str, str] = {}
     if the_role is not None:
         report = check_role(info, the_role, mapping)
@@ -685,7 +694,7 @@ def check_fmu(
         reqs.append(Requirement("role", "--map", "WARN", "a --role to map onto", "ignored without --role"))
     if not loads:
         reqs.append(Requirement("smoke", "smoke run", "SKIP", "a binary that loads", "not run"))
-        return CheckReport(requirements=tuple(reqs), **base, **info_fields)  # type: ignore[arg-type]
+        return done()
     runnable = [-1]
     if the_role is not None:
         runnable = []
@@ -702,9 +711,7 @@ def check_fmu(
         plan = _Plan(str(path), the_role, tuple(resolved.items()), i, steps, step, tuple(params.items()))
         group = f"smoke: {the_role.operating_points[i].name}" if the_role is not None else "smoke: start values"
         reqs += _smoke_checks(plan, run, group, probe=i == probe_at)
-    order = {"archive": 0, "model description": 1, "binary": 2, _FEEDTHROUGH: 5}
-    reqs.sort(key=lambda r: order.get(r.group, 3 if r.group.startswith("role") else 4))
-    return CheckReport(requirements=tuple(reqs), **base, **info_fields)  # type: ignore[arg-type]
+    return done()
 
 
 # ---------------------------------------------------------------------------------------

@@ -115,7 +115,8 @@ def isolation_context() -> IsolationContext | None:
     return _CONTEXT
 
 
-def _context() -> multiprocessing.context.BaseContext:
+def _context() -> Any:
+    """The forkserver context (children start in milliseconds), else spawn."""
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(_PRELOAD)
@@ -365,13 +366,13 @@ def run_isolated(
         msg = f"memory_limit_mb must be a positive number of megabytes (got {memory_limit_mb!r})"
         raise ValueError(msg)
     ctx = _context()
-    tracker = ctx.RawValue(Tracker)  # type: ignore[attr-defined]
+    tracker = ctx.RawValue(Tracker)
     tracker.instance = -1
     tracker.time = math.nan
     receiver, sender = ctx.Pipe(duplex=False)
     run = _Run(fn, timeout, memory_limit_mb)
     temp_dir = tempfile.mkdtemp(prefix="vib-isolated-")
-    process = ctx.Process(  # type: ignore[attr-defined]
+    process = ctx.Process(
         target=_child_main,
         args=(
             sender, tracker, fn, args, kwargs, memory_limit_mb, dict(os.environ),
