@@ -32,11 +32,10 @@ inputs:
   - {channel: cabin_air_demand, to: cac_2.mdot_demand, gain: 0.5}
   - {channel: altitude, to: cac_1.altitude}      # ft, converted to m
   - {channel: altitude, to: cac_2.altitude}
-  # The interpolating spline of the profile's mach rings to about -6e-17 where the data is
-  # exactly 0 on the ground, and ElectricECS refuses Mach < 0; an offset of 1e-9 keeps the
-  # input inside [0, 1] and changes the compressor power by less than 1e-15 relative.
-  - {channel: mach, to: cac_1.mach, offset: 1.0e-9}
-  - {channel: mach, to: cac_2.mach, offset: 1.0e-9}
+  # The profile's interpolating spline rings at round-off level (about -6e-17) where mach is
+  # exactly 0 on the ground; ElectricECS tolerates |mach| < 1e-9 below zero for that reason.
+  - {channel: mach, to: cac_1.mach}
+  - {channel: mach, to: cac_2.mach}
 ports:
   V_1: V_1
   V_2: V_2

@@ -4,6 +4,7 @@
  * eta_c up to the pack inlet pressure, motor and motor-controller efficiencies. Algebraic.
  * Equations: README.md.
  */
+#define MACH_ROUNDOFF 1e-9
 #include <math.h>
 
 #include "component.h"
@@ -68,7 +69,9 @@ Status calculateValues(ModelInstance *comp) {
                  comp->instanceName, h, ISA_H_MIN, ISA_H_MAX);
         return Error;
     }
-    if (!(M(mach) >= 0.0 && M(mach) <= 1.0)) {
+    /* A profile's interpolating spline through exact zeros (aircraft on the ground) rings
+       at round-off level (about -1e-16); mach enters only squared, so tolerate that. */
+    if (!(M(mach) >= -MACH_ROUNDOFF && M(mach) <= 1.0)) {
         logError(comp, "%s: input mach = %.6g is outside [0, 1]", comp->instanceName, M(mach));
         return Error;
     }
