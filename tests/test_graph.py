@@ -137,3 +137,32 @@ def test_unconnected_allow_keeps_start_values(tmp_path) -> None:
     ex = [op for op in w.schedule if isinstance(op, Exchange)]
     assert len(ex) == 1
     assert ex[0].set_vars == ()  # inputs stay at their start values, never set
+
+
+PUMP = FakeSpec(inputs={"Q_demand": ("m3/s", 0.0)}, outputs={"p_sys": ("Pa", ["Q_demand"])})
+ACT = FakeSpec(inputs={"p_sys": ("Pa", 2e7)}, outputs={"Q": ("m3/s", ["p_sys"])})
+
+
+def test_one_tear_whatever_the_declaration_order(tmp_path) -> None:
+    # pressure <-> flows of three actuators through a circuit node: every cycle passes
+    # through the pump's flow demand, so one tear variable is enough even when the
+    # consumers are declared before the source
+    text = """\
+name: hyd
+grid: {start: 0, stop: 1, step: 0.5}
+components:
+  a1: {fmu: act}
+  a2: {fmu: act}
+  a3: {fmu: act}
+  pump: {fmu: pump}
+nodes:
+  circuit: {domain: hydraulic, inputs: [a1.Q, a2.Q, a3.Q]}
+connections:
+  - circuit -> pump.Q_demand
+  - pump.p_sys -> a1.p_sys
+  - pump.p_sys -> a2.p_sys
+  - pump.p_sys -> a3.p_sys
+"""
+    w = wired_from(tmp_path, text, {"act": ACT, "pump": PUMP})
+    assert len(w.loops) == 1
+    assert [w.slot_names[t] for t in w.loops[0].tear] == ["pump.Q_demand"]

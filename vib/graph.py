@@ -719,29 +719,37 @@ def _toposort(nodes: list[int], succ: Mapping[int, list[int]]) -> list[int]:
     return out
 
 
-def _has_cycle(nodes: set[int], succ: Mapping[int, list[int]]) -> bool:
-    try:
-        _toposort(sorted(nodes), {u: [v for v in succ[u] if v in nodes] for u in nodes})
-    except AssertionError:
-        return True
-    return False
+def _cyclic_size(members: set[int], succ: Mapping[int, list[int]]) -> int:
+    """Number of vertices that still lie on a cycle (in a non-trivial SCC)."""
+    order = sorted(members)
+    local = {u: i for i, u in enumerate(order)}
+    graph = {local[u]: [local[v] for v in succ[u] if v in members] for u in order}
+    return sum(len(c) for c in _tarjan(len(order), graph) if len(c) > 1 or c[0] in graph[c[0]])
 
 
 def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: object) -> set[int]:
-    """Greedy feedback set of input slots: cut the incoming edges of the chosen slots."""
+    """Greedy feedback set of input slots: cut the incoming edges of the chosen slots.
+
+    Each round tears the candidate that leaves the fewest variables on a cycle (ties: more
+    incoming edges, then declaration order), so the loop solver iterates on as few
+    coupling variables as possible whatever order the manifest declares things in.
+    """
     tear: set[int] = set()
     candidates = sorted(u for u in members if tearable(u))  # type: ignore[operator]
 
-    def cut_graph() -> dict[int, list[int]]:
-        return {u: [v for v in inner[u] if v not in tear] for u in members}
+    def cut_graph(extra: int | None = None) -> dict[int, list[int]]:
+        cut = tear | ({extra} if extra is not None else set())
+        return {u: [v for v in inner[u] if v not in cut] for u in members}
 
-    while _has_cycle(members, cut_graph()):
-        graph = cut_graph()
+    while _cyclic_size(members, cut_graph()):
         indeg = {u: 0 for u in members}
         for u in members:
-            for v in graph[u]:
+            for v in cut_graph()[u]:
                 indeg[v] += 1
-        best = max((u for u in candidates if u not in tear), key=lambda u: (indeg[u], -u))
+        best = min(
+            (u for u in candidates if u not in tear),
+            key=lambda u: (_cyclic_size(members, cut_graph(u)), -indeg[u], u),
+        )
         tear.add(best)
     return tear
 
