@@ -430,9 +430,14 @@ def _conclude(run: _Run, tracker: Tracker, killed: bool, exitcode: int | None) -
         raise RunTimeoutError(run.timeout, t, instance=instance, fmu=fmu, what=what)
     outcome = run.outcome
     if outcome is None:
-        hint = None
+        hints = []
+        if instance is None and run.components:
+            hints.append("the run's FMUs: " + ", ".join(
+                f"{name} ({Path(path).name})" for _, (name, path) in sorted(run.components.items())
+            ))  # fmt: skip
         if run.memory_limit_mb is not None:
-            hint = f"a memory limit of {run.memory_limit_mb} MB was in force"
+            hints.append(f"a memory limit of {run.memory_limit_mb} MB was in force")
+        hint = "; ".join(hints) or None
         if exitcode is not None and exitcode < 0:
             raise FMUCrashError(instance, fmu, signal=-exitcode, time=t, what=what, detail=hint)
         raise FMUCrashError(instance, fmu, exit_code=exitcode, time=t, what=what, detail=hint)
@@ -455,11 +460,16 @@ def _conclude(run: _Run, tracker: Tracker, killed: bool, exitcode: int | None) -
 
 
 class _TrackingFactory:
-    """Creates each component after telling the parent its index, name and FMU file."""
+    """Creates each component after telling the parent its index, name and FMU file.
 
-    def __init__(self, context: IsolationContext, inner: Callable[..., Any] | None) -> None:
+    With ``keep=False`` (the native engine, which does not update the tracker) the index is
+    cleared once the component exists, so that a later crash is not blamed on it.
+    """
+
+    def __init__(self, context: IsolationContext, inner: Callable[..., Any] | None, *, keep: bool = True) -> None:
         self.context = context
         self.inner = inner
+        self.keep = keep
         self.count = 0
 
     def __call__(self, plan: ComponentPlan, exchanges: Any) -> Any:
@@ -468,28 +478,39 @@ class _TrackingFactory:
         self.context.announce(index, plan.name, plan.info.path)
         self.context.tracker.instance = index
         if self.inner is not None:
-            return self.inner(plan, exchanges)
-        from vib.fmu import FMUComponent
+            component = self.inner(plan, exchanges)
+        else:
+            from vib.fmu import FMUComponent
 
-        return FMUComponent(plan.name, plan.info, plan.parameters)
+            component = FMUComponent(plan.name, plan.info, plan.parameters)
+        if not self.keep:
+            self.context.tracker.instance = -1
+        return component
 
 
-def tracking(factory: Callable[..., Any] | None = None) -> dict[str, Any]:
+def tracking(factory: Callable[..., Any] | None = None, *, engine: str = "auto") -> dict[str, Any]:
     """Keyword arguments for :func:`vib.simulation.simulate` that name a crashing FMU.
 
     Inside :func:`run_isolated`, ``simulate(arch, profile, **tracking())`` announces each
     component to the parent and passes the shared :class:`Tracker`, so that a crash reads
-    ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``. In a normal
-    process it returns ``{"factory": factory}`` (or ``{}``) and changes nothing.
+    ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``. A tracker
+    makes the master use its Python engine (the native kernel does not update Python objects
+    per FMU call); with ``engine="native"`` no tracker is passed, and a crash while stepping
+    lists the run's FMUs instead of naming one. In a normal process it returns
+    ``{"factory": factory}`` (or ``{}``) and changes nothing.
 
     Parameters
     ----------
     factory
         A component factory to wrap (default: FMU instances).
+    engine
+        The engine the caller asks :func:`vib.simulation.simulate` for.
     """
     context = isolation_context()
     if context is None:
         return {} if factory is None else {"factory": factory}
+    if engine == "native":
+        return {"factory": _TrackingFactory(context, factory, keep=False)}
     return {"factory": _TrackingFactory(context, factory), "tracker": context.tracker}
 
 
@@ -500,7 +521,8 @@ def _simulate_child(
 ) -> RunResult:
     from vib.simulation import simulate
 
-    return simulate(manifest, profile, **tracking(kwargs.pop("factory", None)), **kwargs)
+    extra = tracking(kwargs.pop("factory", None), engine=str(kwargs.get("engine", "auto")))
+    return simulate(manifest, profile, **extra, **kwargs)
 
 
 def simulate_isolated(
