@@ -28,6 +28,9 @@ profile: ../profiles/short_haul
 # algebraic, so a finer grid only interpolates the spline between samples.
 grid: {step: 0.1}
 solver: {tolerance: 1.0e-10, max_iterations: 30}
+# Record the probes, fuel signals and nodes only: all 378 exchanged signals over a 95 min
+# mission are ~90 MB per run; add `variables:` here (or signals: all) to look deeper.
+record: {signals: probes}
 
 # The sources (generation, hydraulics) come first: the loop solver's tear choice breaks ties
 # by declaration order, so this order tears each bus loop at its generator's I_load and each

@@ -57,7 +57,7 @@ def runs(build_env: Path, profile: Profile) -> dict[tuple[str, str], RunResult]:
     """Both reference architectures on each slice (about 1 s of simulation each)."""
     out = {}
     for arch_name, path in (("conventional", CONVENTIONAL), ("more_electric", MORE_ELECTRIC)):
-        arch = load_architecture(path)
+        arch = load_architecture(path).recording_all()  # the checks look at internal signals
         for slice_name, (start, stop) in SLICES.items():
             out[arch_name, slice_name] = simulate(arch, profile, start=start, stop=stop)
     return out

@@ -324,3 +324,22 @@ def test_tracker_names_the_component_being_called_and_the_time(tmp_path) -> None
     assert set(names) == {"a", "b"}
     assert tracker.time == 1.0
     assert (0, 0.5) in seen and (1, 0.5) in seen
+
+
+def test_record_only_probes_and_fuel(tmp_path) -> None:
+    text = """\
+name: rec
+grid: {start: 0, stop: 1, step: 0.5}
+record: {signals: probes, variables: [b.u]}
+components:
+  a: {fmu: x, unconnected: allow}
+  b: {fmu: x}
+connections:
+  - a.y -> b.u
+probes:
+  p: {signal: b.y, domain: electric, window: 0.5}
+fuel: [a.y]
+"""
+    res, _f, wired = run(tmp_path, text, {"a": GAIN, "b": GAIN})
+    assert res.columns == ("a.y", "b.u", "b.y")
+    assert len(wired.slot_names) == 4  # a.u is exchanged but not recorded

@@ -779,14 +779,15 @@ def wire(
     b.build_connections()
     b.build_bindings()
     b.check_unconnected()
+    wanted: list[int | None] = []
     for name, probe in arch.probes.items():
-        b.signal_slot(probe.signal, f"probes.{name}")
+        wanted.append(b.signal_slot(probe.signal, f"probes.{name}"))
     for i, f in enumerate(arch.fuel):
-        b.signal_slot(f, f"fuel[{i}]")
+        wanted.append(b.signal_slot(f, f"fuel[{i}]"))
     for i, f in enumerate(arch.baseline_fuel):
-        b.signal_slot(f, f"baseline_fuel[{i}]")
+        wanted.append(b.signal_slot(f, f"baseline_fuel[{i}]"))
     for i, extra in enumerate(arch.record.variables):
-        b.signal_slot(extra, f"record.variables[{i}]")
+        wanted.append(b.signal_slot(extra, f"record.variables[{i}]"))
     if b.problems:
         raise WiringError(b.problems)
     ops, late, loops = b.schedule()
@@ -809,6 +810,10 @@ def wire(
         loops=tuple(loops),
         node_slots={n: b.index[n] for n in arch.nodes},
         node_targets={k: tuple(v) for k, v in node_targets.items()},
-        record_slots=np.arange(len(b.slot_names), dtype=np.intp),
+        record_slots=(
+            np.arange(len(b.slot_names), dtype=np.intp)
+            if arch.record.signals == "all"
+            else np.array(sorted({s for s in wanted if s is not None} | {b.index[n] for n in arch.nodes}), dtype=np.intp)
+        ),
         notes=tuple(b.notes),
     )

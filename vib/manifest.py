@@ -104,6 +104,11 @@ class Record(BaseModel):
 
     model_config = _FROZEN
     decimation: int = Field(1, gt=0, description="record every n-th communication point")
+    signals: Literal["all", "probes"] = Field(
+        "all",
+        description="'all': every exchanged input/output and node; 'probes': only the probes, "
+        "fuel signals, nodes and 'variables' (keeps mission-length results small)",
+    )
     variables: tuple[str, ...] = Field((), description="extra instance.variable to record")
 
 
@@ -309,6 +314,10 @@ class Architecture:
         """SHA-256 of the canonical description after includes."""
         text = json.dumps(self.canonical(), sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()
+
+    def recording_all(self) -> Architecture:
+        """Return a copy that records every exchanged signal (``record.signals: all``)."""
+        return _replace(self, record=self.record.model_copy(update={"signals": "all"}))
 
     def with_fmi_version(self, version: int) -> Architecture:
         """Return a copy whose reference-FMU components use FMI ``version`` (2 or 3)."""
