@@ -358,16 +358,13 @@ def test_tracking_names_the_fmu_in_a_function_of_its_own(tmp_path, built_fmus, f
     assert tracking() == {}  # outside an isolated run it changes nothing
 
 
-def test_with_the_native_engine_a_crash_lists_the_run_s_fmus(tmp_path, built_fmus, faulty) -> None:
+def test_with_the_native_engine_a_crash_still_names_the_fmu_and_time(tmp_path, built_fmus, faulty) -> None:
     from vib.kernel import kernel_status
 
     manifest = _manifest(tmp_path, built_fmus, faulty, 2, 1)
     status = kernel_status()
     if not status.available:  # e.g. no C compiler for the kernel
         pytest.skip(f"native kernel unavailable: {status.reason}")
-    with pytest.raises(FMUCrashError) as e:
+    # the kernel writes the component index and t_k into the shared tracker from C
+    with pytest.raises(FMUCrashError, match=r"^FMU load \(Faulty\.fmu\) crashed with signal 11 \(SIGSEGV\) near t=0\.050000 s$"):
         simulate_isolated(manifest, timeout=60, engine="native")
-    assert str(e.value) == (
-        "isolated run of vib.isolation._simulate_child crashed with signal 11 (SIGSEGV); "
-        "the run's FMUs: generator (Generator.fmu), load (Faulty.fmu)"
-    )

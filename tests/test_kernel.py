@@ -441,13 +441,27 @@ class Tracker:
         self.instance = -1
 
 
-def test_tracker_selects_the_python_path(tmp_path, build_dir) -> None:
+def test_a_python_object_tracker_selects_the_python_path(tmp_path, build_dir) -> None:
     wired, grid = system(tmp_path, CHAIN, 2, POWER)
     tracker = Tracker()
     simulate_wired(wired, POWER, grid, tracker=tracker)
     assert tracker.time == 2.0 and tracker.instance == 3  # updated per call: the Python path
-    with pytest.raises(VibError, match=r"engine 'native' cannot run chain: a tracker was given"):
+    with pytest.raises(VibError, match=r"engine 'native' cannot run chain: the tracker is not a ctypes structure"):
         simulate_wired(wired, POWER, grid, tracker=Tracker(), engine="native")
+
+
+def test_the_kernel_writes_a_shared_tracker(tmp_path, build_dir) -> None:
+    # vib.isolation's tracker lives in shared memory; the kernel writes the component index
+    # and t_k into it before every FMU call, so a crash report names the FMU and the time
+    from vib.isolation import Tracker as SharedTracker
+
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    tracker = SharedTracker(-1, math.nan)
+    native = simulate_wired(wired, POWER, grid, tracker=tracker, engine="native")
+    assert tracker.time == 2.0
+    assert tracker.instance == 3  # the last FMU called: the last doStep of the last step
+    python = simulate_wired(wired, POWER, grid, engine="python")
+    np.testing.assert_array_equal(native.values, python.values)
 
 
 def test_scipy_loop_methods_select_the_python_path(tmp_path, build_dir) -> None:

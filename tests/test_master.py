@@ -343,3 +343,16 @@ fuel: [a.y]
     res, _f, wired = run(tmp_path, text, {"a": GAIN, "b": GAIN})
     assert res.columns == ("a.y", "b.u", "b.y")
     assert len(wired.slot_names) == 4  # a.u is exchanged but not recorded
+
+
+def test_nan_inside_a_loop_is_a_non_finite_value_not_a_convergence_failure(tmp_path) -> None:
+    sick = FakeSpec(
+        inputs={"V": ("V", 270.0), "P_demand": ("W", 0.0)},
+        outputs={"I": ("A", None)},
+        fn=lambda i, p, s, t: {"I": math.nan if t >= 0.5 else i["P_demand"] / i["V"]},
+    )
+    text = LOOP.replace("stop: 2", "stop: 1")
+    prof = FakeProfile({"p1": (lambda t: 5e3 + 0 * t, None, None), "p2": (lambda t: 1e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    with pytest.raises(NonFiniteValueError, match=r"at t=0.500000 s: non-finite value\(s\): .*l2.I = nan"):
+        run(tmp_path, text, {"gen": GEN, "l1": LOAD, "l2": sick}, prof)

@@ -231,6 +231,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing PNG")
     p.set_defaults(handler=_cmd_plot_profile)
 
+    from vib.check import add_check_parser
+
+    add_check_parser(sub)
+
     p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
     p.add_argument("run_dir", type=Path)
     p.add_argument("--window", type=float, default=None, help="window T [s] for every probe")

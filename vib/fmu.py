@@ -410,14 +410,13 @@ class FMUComponent:
     # -- set-up ---------------------------------------------------------------------
 
     def _open(self) -> None:
-        from fmpy import extract
         from fmpy.model_description import read_model_description
 
+        from vib.archive import safe_extract
+
         info = self.info
-        try:
-            extract(str(info.path), unzipdir=str(self._tmp))
-        except Exception as e:
-            raise FMULoadError(info.path, f"cannot extract: {e}") from e
+        # checked extraction: no path traversal, symlinks or zip bombs; binary present
+        safe_extract(info.path, self._tmp)
         md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
         self._md = md
         try:

@@ -493,10 +493,9 @@ def tracking(factory: Callable[..., Any] | None = None, *, engine: str = "auto")
 
     Inside :func:`run_isolated`, ``simulate(arch, profile, **tracking())`` announces each
     component to the parent and passes the shared :class:`Tracker`, so that a crash reads
-    ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``. A tracker
-    makes the master use its Python engine (the native kernel does not update Python objects
-    per FMU call); with ``engine="native"`` no tracker is passed, and a crash while stepping
-    lists the run's FMUs instead of naming one. In a normal process it returns
+    ``FMU <instance> (<file>) crashed with signal 11 (SIGSEGV) near t=<time> s``. Both
+    engines keep the tracker up to date: the Python master sets its fields, the native kernel
+    writes them from C before every FMU call. In a normal process it returns
     ``{"factory": factory}`` (or ``{}``) and changes nothing.
 
     Parameters
@@ -509,8 +508,7 @@ def tracking(factory: Callable[..., Any] | None = None, *, engine: str = "auto")
     context = isolation_context()
     if context is None:
         return {} if factory is None else {"factory": factory}
-    if engine == "native":
-        return {"factory": _TrackingFactory(context, factory, keep=False)}
+    del engine  # both engines update the shared tracker
     return {"factory": _TrackingFactory(context, factory), "tracker": context.tracker}
 
 

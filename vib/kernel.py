@@ -26,8 +26,9 @@ Engine choice (``simulate_wired(..., engine=...)``):
 * ``"python"``: the reference path;
 * ``"native"``: the kernel, or a :class:`~vib.errors.VibError` saying why it cannot run;
 * ``"auto"`` (default): native when every component is an :class:`~vib.fmu.FMUComponent`
-  (raw FMI function pointers), the loop method is ``newton``, no tracker is given and the
-  kernel compiles; else Python. With a tracker the Python path is used because the kernel does
+  (raw FMI function pointers), the loop method is ``newton``, any tracker is a ctypes
+  structure laid out like ``vib.isolation.Tracker`` (the kernel writes the component index and
+  time into it before every FMU call) and the kernel compiles; else Python. With another tracker the Python path is used because the kernel does
   not update Python objects per FMU call (a crash report would name the wrong instance).
 
 The kernel is compiled at first use with the machine's C compiler and fmpy's FMI headers
@@ -102,7 +103,7 @@ _FLAGS = (
     "-Wpedantic",
     "-Werror",
 )
-_ABI_VERSION = 1
+_ABI_VERSION = 3
 _OP_WIDTH = 6
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -135,13 +136,14 @@ class _System(ctypes.Structure):
         ("n_loops", _i64), ("loops", _p), ("loop_x", _p), ("loop_r", _p), ("loop_jac", _p),
         ("loop_has_jac", _p), ("iterations", _p), ("residuals", _p), ("work", _p), ("iwork", _p),
         ("rtol", _f64), ("atol", _f64), ("max_iter", _i64),
-        ("ddot", _p), ("dgemv", _p), ("dgesv", _p),
+        ("ddot", _p), ("dgemv", _p), ("dgesv", _p), ("scalar_fast", _i64),
         ("n_bind", _i64), ("bind_slots", _p),
         ("n_rec", _i64), ("rec_k", _p), ("n_rec_slots", _i64), ("rec_slots", _p),
         ("rec_values", _p), ("rec_iterations", _p), ("rec_residuals", _p),
         ("n_nodes", _i64), ("nodes", _p), ("rec_node_res", _p), ("rec_pos", _i64),
         ("t0", _f64), ("h", _f64), ("n_steps", _i64),
         ("err", _Error),
+        ("track", _p),
     ]
 
 
@@ -216,6 +218,7 @@ class _Blas:
     dgemv: int | None
     dgesv: int | None
     source: str
+    scalar_fast: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -307,6 +310,21 @@ def _self_check_dgesv(fn: Any) -> bool:
     return True
 
 
+def _self_check_scalar() -> bool:
+    """numpy's 1x1 ``solve(J, -r)`` is ``-r / J`` and its 1-term dot is ``0.0 + x*y``.
+
+    Then the kernel skips the BLAS/LAPACK call for single-tear loops (most loops).
+    """
+    rng = np.random.default_rng(97531)
+    for _ in range(400):
+        jac, r, x, y = rng.normal(size=4) * 10.0 ** rng.integers(-6, 7, size=4)
+        if np.linalg.solve(np.array([[jac]]), np.array([-r]))[0] != -r / jac:
+            return False
+        if float(np.array([x]) @ np.array([y])) != 0.0 + x * y:
+            return False
+    return True
+
+
 @functools.lru_cache(maxsize=1)
 def _numpy_blas() -> _Blas:
     """numpy's own ILP64 BLAS/LAPACK routines, each kept only if it reproduces numpy exactly."""
@@ -335,12 +353,16 @@ def _numpy_blas() -> _Blas:
             if not any(ok.values()):
                 continue
             kept = [n for n, good in ok.items() if good]
+            scalar = ok["ddot"] and ok["dgesv"] and _self_check_scalar()
+            if scalar:
+                kept.append("1x1 inline")
             source = f"numpy's {path.name} ({', '.join(kept)}; bit-identical to numpy)"
             return _Blas(
                 addrs["ddot"] if ok["ddot"] else None,
                 addrs["dgemv"] if ok["dgemv"] else None,
                 addrs["dgesv"] if ok["dgesv"] else None,
                 source,
+                scalar,
             )
     return _Blas(None, None, None, "plain C loops (numpy's BLAS not found)")
 
@@ -503,12 +525,20 @@ def _ineligible(components: Sequence[Any]) -> str | None:
     return None
 
 
+def _is_shared_tracker(tracker: Any) -> bool:
+    """A ctypes structure laid out like vk_track (vib.isolation.Tracker)."""
+    fields = getattr(type(tracker), "_fields_", None)
+    return isinstance(tracker, ctypes.Structure) and [f[:2] for f in fields or []] == [
+        ("instance", ctypes.c_int64), ("time", ctypes.c_double)
+    ]
+
+
 def _static_reason(wired: WiredSystem, tracker: Any) -> str | None:
     method = wired.architecture.solver.method
     if method != "newton":
         return f"solver method {method!r} (the kernel implements 'newton' only)"
-    if tracker is not None:
-        return "a tracker was given (the kernel does not update Python objects per FMU call)"
+    if tracker is not None and not _is_shared_tracker(tracker):
+        return "the tracker is not a ctypes structure (instance: int64, time: double) the kernel can write"
     return None
 
 
@@ -584,7 +614,7 @@ def simulate_native(
             stack.pop_all()  # the Python path closes them
             return python(_Reuse(components))
         _log.debug("%s: native engine (%d steps, BLAS: %s)", name, grid.n_steps, kernel.blas.source)
-        result = _run(kernel, wired, profile, grid, components, decimation, progress)
+        result = _run(kernel, wired, profile, grid, components, decimation, progress, tracker)
     return _with_wall(result, _time.perf_counter() - wall0)
 
 
@@ -602,6 +632,7 @@ def _run(
     components: Sequence[FMUComponent],
     decimation: int | None,
     progress: Callable[[float], None] | None,
+    tracker: Any = None,
 ) -> RunResult:
     dec = decimation or wired.architecture.record.decimation
     n = grid.n_steps
@@ -671,6 +702,7 @@ def _run(
     s.work, s.iwork = _ptr(work), _ptr(iwork)
     s.rtol, s.atol, s.max_iter = solver.tolerance, solver.abs_tolerance, solver.max_iterations
     s.ddot, s.dgemv, s.dgesv = kernel.blas.ddot, kernel.blas.dgemv, kernel.blas.dgesv
+    s.scalar_fast = int(kernel.blas.scalar_fast)
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
     s.n_rec = n_rec
@@ -683,6 +715,7 @@ def _run(
     s.rec_node_res = _ptr(node_res)
     s.rec_pos = 0
     s.t0, s.h, s.n_steps = grid.start, grid.step, n
+    s.track = ctypes.addressof(tracker) if tracker is not None else None
 
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks
@@ -699,12 +732,17 @@ def _run(
         if code != _VK_OK:
             _raise(s.err, wired, grid, components, values, loop_r, plan)
 
+    if tracker is not None:
+        tracker.time = grid.start
     for ci, comp in enumerate(components):
-        del ci
+        if tracker is not None:
+            tracker.instance = ci
         comp.enter_initialization(grid.start, grid.stop)
     chunk = profile_chunk(0) if bindings else None
     call(0, 1, chunk, 0, _FLAG_INIT)
-    for comp in components:
+    for ci, comp in enumerate(components):
+        if tracker is not None:
+            tracker.instance = ci
         comp.exit_initialization()
     next_progress = _time.perf_counter() + 1.0
     k0 = 0

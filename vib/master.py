@@ -216,7 +216,11 @@ class _Runner:
         self.run_ops(lp.body)
         up = lp.update
         new = up.a * self.values[up.src] + up.b
-        return new - x
+        r = new - x
+        if not np.all(np.isfinite(r)):
+            # an FMU inside the loop produced NaN/inf: say which signal, not "no convergence"
+            _check_finite(self.w, self.values, self.time)
+        return r
 
     def _converged(self, r: FloatArray, x: FloatArray) -> bool:
         return bool(np.all(np.abs(r) <= self.atol + self.rtol * np.maximum(np.abs(x), np.abs(x + r))))

@@ -336,10 +336,13 @@ def execute_run(spec: RunSpec, folder: str, run_id: str) -> dict[str, Any]:
     from vib.record import write_run
     from vib.simulation import run_summary, simulate
 
+    from vib.isolation import tracking
+
     arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
     if spec.parameters:
         arch = arch.with_parameters(dict(spec.parameters))
-    result = simulate(arch, spec.profile)
+    # in an isolated child the tracker names the FMU and time of a crash
+    result = simulate(arch, spec.profile, **tracking())
     summary = run_summary(result)
     summary["run_id"] = run_id
     summary["label"] = spec.label or arch.name

@@ -37,7 +37,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 1
+#define VK_ABI_VERSION 3
 
 /* return codes (vk_error.code) */
 enum {
@@ -77,6 +77,12 @@ typedef void vk_dgesv_t(int64_t *n, int64_t *nrhs, double *a, int64_t *lda, int6
 
 #define VK_CBLAS_COL_MAJOR 102
 #define VK_CBLAS_TRANS 112
+
+/* Where the kernel is, for crash reports of an isolated child: vib.isolation.Tracker. */
+typedef struct vk_track {
+    int64_t instance;   /* component being called */
+    double time;        /* communication point t_k */
+} vk_track;
 
 typedef struct vk_error {
     int64_t code;
@@ -125,6 +131,7 @@ typedef struct vk_system {
     vk_fn ddot;            /* NULL: plain loops */
     vk_fn dgemv;
     vk_fn dgesv;
+    int64_t scalar_fast;   /* 1: numpy's 1x1 solve is -r/J and its 1-term dot is x*y (checked) */
     /* profile bindings */
     int64_t n_bind;
     const int64_t *bind_slots;
@@ -145,6 +152,7 @@ typedef struct vk_system {
     double h;
     int64_t n_steps;
     vk_error err;
+    vk_track *track;         /* NULL, or shared memory the parent reads after a crash */
 } vk_system;
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
@@ -181,6 +189,7 @@ static int64_t exchange(vk_system *s, const int64_t *op, int64_t opi, int64_t k,
     void *inst = s->inst[c];
     int64_t i;
     int status;
+    if (s->track) s->track->instance = c;
     if (n_set > 0) {
         const int64_t *slots = s->idx + set_off;
         for (i = 0; i < n_set; i++) buf[i] = values[slots[i]];
@@ -226,6 +235,7 @@ static double dot(const vk_system *s, int64_t n, const double *x, const double *
     double sum = 0.0;
     int64_t i;
     if (n <= 0) return 0.0;
+    if (n == 1 && s->scalar_fast) return sum + x[0] * y[0];
     if (s->ddot != NULL) return sum + ((vk_ddot_t *)s->ddot)(n, x, 1, y, 1);
     for (i = 0; i < n; i++) sum += x[i] * y[i];
     return sum;
@@ -292,6 +302,15 @@ static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double 
         double updated = a[i] * s->values[src[i]] + b[i];
         r[i] = updated - x[i];
     }
+    /* a NaN/inf from an FMU inside the loop is reported as such (naming the slot), not as
+       a loop that failed to converge; the Python path does the same */
+    for (i = 0; i < L->n; i++) {
+        if (!isfinite(r[i])) {
+            s->err.code = VK_NONFINITE;
+            s->err.step = k;
+            return VK_NONFINITE;
+        }
+    }
     return VK_OK;
 }
 
@@ -340,6 +359,12 @@ static int newton_step(vk_system *s, const vk_loop *L, const double *r, double *
     const int64_t n = L->n;
     double *a = L->a;
     int64_t i, j, c;
+    if (n == 1 && s->scalar_fast) {
+        /* LAPACK's 1x1 dgesv: singular iff the pivot is exactly zero, else b / a */
+        if (L->jac[0] == 0.0) return 1;
+        dx[0] = -r[0] / L->jac[0];
+        return 0;
+    }
     if (s->dgesv != NULL) {
         /* what np.linalg.solve does: a column-major copy, then LAPACK dgesv */
         int64_t nn = n, nrhs = 1, lda = n, ldb = n, info = 0;
@@ -507,6 +532,7 @@ static int64_t do_steps(vk_system *s, int64_t k) {
     int64_t c;
     for (c = 0; c < s->n_comps; c++) {
         int status;
+        if (s->track) s->track->instance = c;
         if (s->fmi[c] == 2) {
             status = ((fmi2DoStepTYPE *)s->step_fn[c])(s->inst[c], t, s->h, fmi2True);
         } else {
@@ -530,6 +556,7 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
     int64_t k, i, rc;
     memset(&s->err, 0, sizeof s->err);
     for (k = k_begin; k < k_end; k++) {
+        if (s->track) s->track->time = s->t0 + (double)k * s->h;
         if (s->n_bind > 0) {
             const double *row = chunk + (k - chunk_k0) * s->n_bind;
             for (i = 0; i < s->n_bind; i++) s->values[s->bind_slots[i]] = row[i];
