@@ -181,11 +181,13 @@ def test_fig11_shows_the_seed_criteria(study: Path) -> None:
     assert lines[f"P_avg = {avg_kw:.4g} kW"].get_ydata()[0] == pytest.approx(avg_kw, rel=1e-15)
     assert lines[f"P_peak = {peak_kw:.4g} kW"].get_ydata()[0] == pytest.approx(peak_kw, rel=1e-15)
     marker = lines[f"peak at t = {crit['peak_time_s']:.4g} s"]
-    assert marker.get_xdata()[0] == pytest.approx(crit["peak_time_s"], rel=1e-15)  # s axis: 50 s run
+    # a 50 s run is plotted against seconds
+    assert marker.get_xdata()[0] == pytest.approx(crit["peak_time_s"], rel=1e-15)
     # the running peak ends at P_peak (t = te) and never decreases; P_f at the samples never
     # exceeds the exact peak, which lies between samples (10 ms grid, P_f is C1: the sampled
     # maximum is within 1e-3 relative of it for this smooth signal)
-    running = lines["running peak max P_f(τ), t0+T ≤ τ ≤ t\n(equals P_peak only at t = te)"].get_ydata()
+    running_label = "running peak max P_f(τ), t0+T ≤ τ ≤ t\n(equals P_peak only at t = te)"
+    running = lines[running_label].get_ydata()
     assert running[-1] == pytest.approx(peak_kw, rel=1e-12)
     assert np.all(np.diff(running) >= 0.0)
     p_f = lines["P_f(t): moving average over T = 2 s"]
@@ -213,8 +215,9 @@ def test_direct_vs_inverse_energy_and_tracking_error(study: Path, report: Path) 
     frame = pd.read_parquet(run_folder(study, "seed_example_direct") / "timeseries.parquet")
     error_deg = np.degrees(frame["ema.phi_demand"] - frame["ema.phi"])
     rms = float(np.sqrt(np.mean(error_deg**2)))
-    assert (f"tracking error of ema.phi (demand − actual): max |e| = {np.max(np.abs(error_deg)):.3g} "
-            f"deg, RMS {rms:.3g} deg") in page
+    biggest = float(np.max(np.abs(error_deg)))
+    assert (f"tracking error of ema.phi (demand − actual): max |e| = {biggest:.3g} deg, "
+            f"RMS {rms:.3g} deg") in page
 
 
 def test_comparison_is_ranked_with_the_failed_run_last(study: Path, report: Path) -> None:
@@ -227,10 +230,12 @@ def test_comparison_is_ranked_with_the_failed_run_last(study: Path, report: Path
         ("1", "seed_example"), ("2", "seed_example_direct"), ("-", "broken_generator")]
     s = summary(study, "seed_example")
     first = body[0]
-    assert first[col["mechanical E [kWh]"]] == f"{s['domains']['mechanical']['energy_J'] / 3.6e6:.4g}"
+    energy_kwh = s["domains"]["mechanical"]["energy_J"] / 3.6e6  # 1 kWh = 3.6e6 J
+    assert first[col["mechanical E [kWh]"]] == f"{energy_kwh:.4g}"
     assert first[col["total peak [kW]"]] == f"{s['total']['peak_W'] / 1e3:.4g}"
     assert first[col["fuel Δ [kg]"]] == f"{s['fuel']['delta_kg']:.4g}"
-    assert first[col["peak engine_shaft [kW]"]] == f"{s['criteria']['engine_shaft']['peak_W'] / 1e3:.4g}"
+    probe_peak_kw = s["criteria"]["engine_shaft"]["peak_W"] / 1e3
+    assert first[col["peak engine_shaft [kW]"]] == f"{probe_peak_kw:.4g}"
     assert body[2][col["status"]].startswith("failed: ")
     assert "generator" in body[2][col["status"]]
 
@@ -278,26 +283,31 @@ def test_pair_given_by_folder_path_and_unknown_pair(study: Path, tmp_path: Path)
     with pytest.raises(ReportError, match=r"--pair 'nope': no run of .*study has this folder name, "
                        r"run id, label or architecture, and it is not a run folder \(runs: "):
         write_report(study, tmp_path / "bad", pair=["seed_example", "nope"])
-    with pytest.raises(ReportError, match=r"--pair: run .*broken_generator.* has no results \(status failed\)"):
+    with pytest.raises(ReportError,
+                       match=r"--pair: run .*broken_generator.* has no results \(status failed\)"):
         write_report(study, tmp_path / "bad", pair=["seed_example", "broken_generator"])
     assert not (tmp_path / "bad").exists()
 
 
-def test_no_overwrite_without_force_and_force_replaces_everything(study: Path, tmp_path: Path) -> None:
+def test_no_overwrite_without_force_and_force_replaces_everything(
+    study: Path, tmp_path: Path
+) -> None:
     from vib.report import write_report
 
     out = tmp_path / "rep"
     first = write_report(run_folder(study, "seed_example_direct"), out)
     old = first.read_bytes()
     stamp = first.stat().st_mtime_ns
-    with pytest.raises(ReportError, match=r"rep/report\.html: a report exists; pass --force to replace it"):
+    with pytest.raises(ReportError,
+                       match=r"rep/report\.html: a report exists; pass --force to replace it"):
         write_report(study, out)
     assert first.read_bytes() == old
     assert first.stat().st_mtime_ns == stamp
     # figures without a page are protected too
     (tmp_path / "figs").mkdir()
     (tmp_path / "figs" / "energy_fuel.png").write_bytes(b"mine")
-    with pytest.raises(ReportError, match=r"figs: holds energy_fuel\.png \(and 0 more figures\); pass --force"):
+    with pytest.raises(ReportError,
+                       match=r"figs: holds energy_fuel\.png \(and 0 more figures\); pass --force"):
         write_report(study, tmp_path / "figs")
     assert (tmp_path / "figs" / "energy_fuel.png").read_bytes() == b"mine"
     # --force: the study's report replaces the single run's, and the old run's figures
@@ -314,7 +324,8 @@ def test_neither_study_nor_run_folder(tmp_path: Path) -> None:
 
     empty = tmp_path / "empty"
     empty.mkdir()
-    with pytest.raises(ReportError, match=r"empty: neither a study folder \(no study\.json, written by "
+    with pytest.raises(ReportError,
+                       match=r"empty: neither a study folder \(no study\.json, written by "
                        r"vib compare\) nor a run folder \(no summary\.json, written by vib run\)"):
         write_report(empty)
     assert list(empty.iterdir()) == []
@@ -326,12 +337,15 @@ def test_neither_study_nor_run_folder(tmp_path: Path) -> None:
     with pytest.raises(ReportError, match=r"bad/study\.json:2: not valid JSON"):
         write_report(bad)
     (bad / "study.json").write_text('{"runs": {}}')
-    with pytest.raises(ReportError, match=r"bad/study\.json: expected an object with a 'runs' list"):
+    with pytest.raises(ReportError,
+                       match=r"bad/study\.json: expected an object with a 'runs' list"):
         write_report(bad)
     assert not (bad / "report").exists()
 
 
-def test_command_line_functions(study: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_command_line_functions(
+    study: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     from vib.report import add_report_parser, report_command
 
     parser = argparse.ArgumentParser(prog="vib")
@@ -346,10 +360,13 @@ def test_command_line_functions(study: Path, tmp_path: Path, capsys: pytest.Capt
     again = parser.parse_args(["report", str(study), "--out", str(out)])
     with pytest.raises(ReportError, match="a report exists"):
         report_command(again)
-    assert report_command(parser.parse_args(["report", str(study), "--out", str(out), "--force"])) == 0
+    forced = parser.parse_args(["report", str(study), "--out", str(out), "--force"])
+    assert report_command(forced) == 0
 
 
-def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(study: Path, tmp_path: Path) -> None:
+def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(
+    study: Path, tmp_path: Path
+) -> None:
     from vib.report import write_report
 
     folder = tmp_path / "moved"
@@ -367,14 +384,20 @@ def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(study: Pa
 
 
 @pytest.mark.parametrize("kind", ["random", "ties", "steps", "nan"])
-@pytest.mark.parametrize("n", [20_001, 57_001, 1_000_003], ids=["just-over", "95min-at-0.1s", "1e6"])
+@pytest.mark.parametrize(
+    "n", [20_001, 57_001, 1_000_003], ids=["just-over", "95min-at-0.1s", "1e6"]
+)
 def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -> None:
     from vib.report import _MAX_POINTS, _envelope
 
     rng = np.random.default_rng(n)
     t = np.arange(n) * 0.1
-    v = {"random": rng.normal(size=n), "ties": np.round(rng.normal(size=n)),
-         "steps": np.repeat(rng.normal(size=n // 100 + 1), 100)[:n], "nan": rng.normal(size=n)}[kind]
+    v = {
+        "random": rng.normal(size=n),
+        "ties": np.round(rng.normal(size=n)),
+        "steps": np.repeat(rng.normal(size=n // 100 + 1), 100)[:n],
+        "nan": rng.normal(size=n),
+    }[kind]
     if kind == "nan":
         v[rng.integers(0, n, 5)] = np.nan
     tx, vx = _envelope(t, v)
@@ -389,3 +412,100 @@ def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -
     assert tx.size == _MAX_POINTS
     short = np.arange(10.0)
     assert _envelope(short, short)[0] is short  # short series are drawn as they are
+
+
+def test_mission_view_shades_and_names_the_phases_inside_the_run(study: Path) -> None:
+    from vib.profile import Phase
+    from vib.report import _figure_domains, _run_from_folder
+
+    run = _run_from_folder(run_folder(study, "seed_example"))  # t = 0 ... 50 s
+    phases = (Phase("before", -10.0, 10.0), Phase("inside", 10.0, 30.0), Phase("after", 60.0, 80.0))
+    fig = _figure_domains(run, phases)
+    (ax,) = fig.axes  # one domain (mechanical): one panel
+    spans = sorted((p.get_x(), p.get_x() + p.get_width()) for p in ax.patches)
+    # "before" is clipped to the run's start, "after" is outside the run: not drawn
+    assert spans == [(0.0, 10.0), (10.0, 30.0)]
+    assert sorted(t.get_text() for t in ax.texts) == ["before", "inside"]
+    (power, average) = ax.get_lines()
+    s = run.summary["domains"]["mechanical"]
+    assert average.get_ydata()[0] == pytest.approx(s["average_W"] / 1e3, rel=1e-15)
+    # the panel draws the domain's summed probes: here the one probe, in kW
+    frame = pd.read_parquet(run_folder(study, "seed_example") / "timeseries.parquet")
+    np.testing.assert_allclose(power.get_ydata(), frame["generator.P_shaft"] / 1e3, rtol=1e-15)
+    assert ax.get_ylabel() == "mechanical\n[kW]"
+    assert ax.get_xlabel() == "time since start [s]"
+
+
+def fake_run(i: int, electric_j: float, mechanical_j: float, fuel_kg: float | None) -> object:
+    """A run with a summary only (the energy/fuel figure reads nothing else)."""
+    from vib.report import _Run
+
+    summary = {
+        "domains": {"electric": {"energy_J": electric_j}, "mechanical": {"energy_J": mechanical_j}},
+        "total": {"energy_J": mechanical_j},  # the electric probes feed the shafts: not counted
+        "fuel": None if fuel_kg is None else {"delta_kg": fuel_kg, "delta_percent": None},
+    }
+    return _Run(f"r{i:02d}", f"arch {i}", f"arch{i}", "p", Path("."), "ok", summary=summary)
+
+
+@pytest.mark.parametrize("n_runs", [2, 9], ids=["grouped-bars", "one-row-per-run"])
+def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
+    from matplotlib.patches import Rectangle
+
+    from vib.report import _FEW_RUNS, _figure_energy_fuel
+
+    # 3.6e6 J = 1 kWh: run i has i kWh electric, 2 i kWh mechanical (and total), fuel i/10 kg
+    runs = [fake_run(i, 3.6e6 * i, 7.2e6 * i, 0.1 * i) for i in range(1, n_runs + 1)]
+    fig = _figure_energy_fuel(runs)
+
+    def bars(ax) -> list[float]:
+        rects = [p for p in ax.patches if isinstance(p, Rectangle)]
+        return [r.get_height() if n_runs <= _FEW_RUNS else r.get_width() for r in rects]
+
+    expected = {
+        "electric": [float(i) for i in range(1, n_runs + 1)],
+        "mechanical": [2.0 * i for i in range(1, n_runs + 1)],
+        "total": [2.0 * i for i in range(1, n_runs + 1)],
+        "fuel": [0.1 * i for i in range(1, n_runs + 1)],
+    }
+    if n_runs <= _FEW_RUNS:  # one axis of grouped bars (domain by domain), one of fuel
+        energy_ax, fuel_ax = fig.axes
+        assert bars(energy_ax) == pytest.approx(
+            expected["electric"] + expected["mechanical"] + expected["total"], rel=1e-15)
+        assert energy_ax.get_ylabel() == "energy over the run [kWh]"
+        assert bars(fuel_ax) == pytest.approx(expected["fuel"], rel=1e-15)
+        assert fuel_ax.get_ylabel() == "fuel delta [kg]"
+    else:  # one axis per domain, the total and the fuel, one bar per run
+        axes = fig.axes
+        assert [ax.get_title() for ax in axes] == [
+            "electric", "mechanical", "total (probes in the total)", "fuel delta"]
+        for ax, key in zip(axes, ["electric", "mechanical", "total", "fuel"], strict=True):
+            assert bars(ax) == pytest.approx(expected[key], rel=1e-15)
+        ticks = [t.get_text() for t in axes[0].get_yticklabels()]
+        assert ticks == [f"arch {i}" for i in range(1, n_runs + 1)]
+
+
+def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in_view(
+    study: Path,
+) -> None:
+    from vib.report import _figure_criteria, _run_from_folder
+
+    # the direct EMA starts at rest while the profile starts at about -1.2 deg: its controller
+    # draws about 1.2 kW for a few steps, five times the 0.24 kW peak of the run
+    run = _run_from_folder(run_folder(study, "seed_example_direct"))
+    crit = run.summary["criteria"]["engine_shaft"]
+    p_kw = run.frame["generator.P_shaft"].to_numpy() / 1e3
+    k = int(np.argmax(p_kw))
+    ax = _figure_criteria(run, "engine_shaft", ()).axes[0]
+    bottom, top = ax.get_ylim()
+    assert crit["peak_W"] / 1e3 < top < p_kw[k]
+    assert bottom <= crit["average_W"] / 1e3
+    hidden = int(np.count_nonzero((p_kw < bottom) | (p_kw > top)))
+    assert 0 < hidden < 10
+    (note,) = [t.get_text() for t in ax.texts if "off scale" in t.get_text()]
+    assert note == (f"{hidden} samples off scale; extreme {p_kw[k]:.4g} kW at "
+                    f"t = {run.frame.index[k]:.4g} s")
+    # the inverse model has no such transient: its axis shows every sample
+    inverse = _run_from_folder(run_folder(study, "seed_example"))
+    ax = _figure_criteria(inverse, "engine_shaft", ()).axes[0]
+    assert not [t for t in ax.texts if "off scale" in t.get_text()]

@@ -52,6 +52,7 @@ import numpy as np
 import numpy.typing as npt
 
 from vib import __version__
+from vib.criteria import DOMAINS
 from vib.errors import ProfileError, ReportError, VibError
 from vib.profile import Phase, Profile
 from vib.units import parse_unit
@@ -247,7 +248,6 @@ def plot_profile(
 
 REPORT_FILE = "report.html"
 
-_DOMAIN_ORDER = ("electric", "mechanical", "hydraulic", "pneumatic")
 _DOMAIN_COLOURS = {
     "electric": "#1f77b4",
     "mechanical": "#8c564b",
@@ -589,6 +589,9 @@ def _figure_criteria(run: _Run, probe: str, phases: Sequence[Phase]) -> Figure:
             label=f"peak at t = {peak_time:.4g} s")
     ax.annotate(f"{peak:.4g} kW at {peak_time:.4g} s", xy=((peak_time - t0) / scale, peak),
                 xytext=(8, -12), textcoords="offset points", fontsize=7, color="#d62728")
+    # P(t) may hold a start-up transient far above the rest; P_f and the criteria stay in view
+    keep = (min(float(np.min(p_f)) / 1e3, average), max(float(np.max(p_f)) / 1e3, peak))
+    _focus(ax, (t - t0) / scale, power / 1e3, "kW", unit, keep)
     ax.set_xlim(0.0, (t1 - t0) / scale)
     ax.set_xlabel(f"time since start [{unit}]", fontsize=8)
     ax.set_ylabel("power [kW]", fontsize=8)
@@ -604,8 +607,8 @@ def _domain_powers(run: _Run) -> list[tuple[str, FloatArray, Mapping[str, Any]]]
     probes = run.summary.get("probes") or {}
     out = []
     domains = run.summary.get("domains") or {}
-    ordered = [d for d in _DOMAIN_ORDER if d in domains] + [
-        d for d in domains if d not in _DOMAIN_ORDER
+    ordered = [d for d in DOMAINS if d in domains] + [
+        d for d in domains if d not in DOMAINS
     ]
     for domain in ordered:
         entry = domains[domain]
@@ -644,15 +647,52 @@ def _figure_domains(run: _Run, phases: Sequence[Phase]) -> Figure:
     return fig
 
 
+_FEW_RUNS = 6  # up to this many runs side by side as grouped bars; more: one row per run
+
+
+def _energy_kwh(run: _Run, group: str) -> float:
+    domains = run.summary.get("domains") or {}
+    entry = run.summary.get("total") if group == "total" else domains.get(group)
+    return float(entry["energy_J"]) / _J_PER_KWH if entry else np.nan
+
+
+def _figure_energy_fuel_many(runs: Sequence[_Run], groups: Sequence[str]) -> Figure:
+    """Many runs: one row per run, one bar chart per domain (and total, and fuel delta)."""
+    fueled = any(r.summary.get("fuel") for r in runs)
+    columns = [*groups, *(["fuel"] if fueled else [])]
+    fig = _new_figure(16.0, 1.6 + 0.24 * len(runs))
+    axes = fig.subplots(1, len(columns), sharey=True, squeeze=False)[0]
+    y = np.arange(len(runs), dtype=np.float64)
+    for ax, column in zip(axes, columns, strict=True):
+        if column == "fuel":
+            values = [float((r.summary.get("fuel") or {}).get("delta_kg", np.nan)) for r in runs]
+            ax.barh(y, values, 0.7, color="#ff7f0e")
+            ax.axvline(0.0, color="0.3", lw=0.6)
+            ax.set_xlabel("fuel delta [kg]", fontsize=8)
+            ax.set_title("fuel delta", fontsize=9)
+        else:
+            ax.barh(y, [_energy_kwh(r, column) for r in runs], 0.7, color=_DOMAIN_COLOURS[column],
+                    hatch="//" if column == "total" else None, edgecolor="white", lw=0.3)
+            ax.set_xlabel("energy [kWh]", fontsize=8)
+            ax.set_title(column if column != "total" else "total (probes in the total)", fontsize=9)
+        _style(ax)
+    axes[0].set_yticks(y, [r.label for r in runs], fontsize=6)
+    axes[0].invert_yaxis()  # first run on top, as in the study's plan
+    fig.suptitle("energy per domain and fuel delta per run", fontsize=10)
+    return fig
+
+
 def _figure_energy_fuel(runs: Sequence[_Run]) -> Figure:
     """Energy per domain per run as grouped bars [kWh], and the fuel delta per run [kg]."""
     domains = [
-        d for d in _DOMAIN_ORDER if any(d in (r.summary.get("domains") or {}) for r in runs)
+        d for d in DOMAINS if any(d in (r.summary.get("domains") or {}) for r in runs)
     ]
     # the total is the sum of the probes counted in it: shown when it is not a single domain
     groups = [*domains, "total"] if len(domains) > 1 else domains
+    if len(runs) > _FEW_RUNS:
+        return _figure_energy_fuel_many(runs, groups)
     fueled = [r for r in runs if r.summary.get("fuel")]
-    width_in = max(8.0, 2.0 + 1.1 * len(runs) * (len(groups) + 1) / 3)
+    width_in = max(8.0, 2.0 + 0.4 * len(runs) * (len(groups) + 1))
     fig = _new_figure(width_in, 7.0 if fueled else 4.5)
     axes = fig.subplots(2 if fueled else 1, 1, squeeze=False,
                         height_ratios=[3, 2] if fueled else None)[:, 0]
@@ -660,17 +700,13 @@ def _figure_energy_fuel(runs: Sequence[_Run]) -> Figure:
     width = 0.8 / len(groups)
     ax = axes[0]
     for j, group in enumerate(groups):
-        values = []
-        for r in runs:
-            domains_of = r.summary.get("domains") or {}
-            entry = r.summary.get("total") if group == "total" else domains_of.get(group)
-            values.append(entry["energy_J"] / _J_PER_KWH if entry else np.nan)
+        values = [_energy_kwh(r, group) for r in runs]
         bars = ax.bar(
             x - 0.4 + (j + 0.5) * width, values, width, color=_DOMAIN_COLOURS[group],
             label=group if group != "total" else "total (probes counted in the total)",
             hatch="//" if group == "total" else None, edgecolor="white", lw=0.3,
         )
-        if len(runs) * len(groups) <= 40:  # values on the bars while they stay legible
+        if len(runs) * len(groups) <= 30:  # values on the bars while they stay legible
             texts = [f"{v:.3g}" if np.isfinite(v) else "" for v in values]
             ax.bar_label(bars, labels=texts, fontsize=6, padding=1)
     labels = ["\n".join(textwrap.wrap(r.label, 22)) for r in runs]
@@ -766,24 +802,35 @@ def _pair_numbers(pair: _Pair, probe: str) -> _PairNumbers:
                         t, p_inv, p_dir, tuple(tracking))
 
 
-def _focus(ax: Axes, tx: FloatArray, values: FloatArray, unit: str, time_unit: str) -> None:
+def _focus(
+    ax: Axes,
+    tx: FloatArray,
+    values: FloatArray,
+    unit: str,
+    time_unit: str,
+    keep: tuple[float, float] | None = None,
+) -> None:
     """Limit the y axis to the bulk of ``values`` when a few samples would squash it.
 
     A direct model's start-up transient (its controller catching up with the first demand)
     can be several times larger than the rest of the run. The axis then spans the 0.5-99.5 %
     quantile range widened by that range on both sides (so the run's real peaks stay in
-    view), and the off-scale extreme is stated on the axis.
+    view), extended to ``keep`` (e.g. the filtered power and the criteria, which must stay
+    visible), and the off-scale extreme is stated on the axis.
     """
     lo, hi = (float(q) for q in np.quantile(values, [0.005, 0.995]))
     bulk = hi - lo
     low, high = lo - bulk, hi + bulk
+    if keep is not None:
+        margin = 0.05 * (max(high, keep[1]) - min(low, keep[0]))
+        low, high = min(low, keep[0] - margin), max(high, keep[1] + margin)
     outside = (values < low) | (values > high)
     if bulk <= 0.0 or not outside.any():
         return
     ax.set_ylim(low, high)
     k = int(np.argmax(np.abs(values - 0.5 * (lo + hi))))
     ax.text(0.005, 0.04, f"{int(np.count_nonzero(outside))} samples off scale; extreme "
-            f"{values[k]:.3g} {unit} at t = {tx[k]:.3g} {time_unit}", transform=ax.transAxes,
+            f"{values[k]:.4g} {unit} at t = {tx[k]:.4g} {time_unit}", transform=ax.transAxes,
             fontsize=7, color="0.3")
 
 
@@ -957,7 +1004,7 @@ def _comparison_html(rows: Sequence[Mapping[str, Any]]) -> str:
     ranked = sorted(rows, key=_rank_key)
     keys = {k for r in rows for k in r}
     slots = sorted(k for k in keys if k.startswith("slot:"))
-    domains = [d for d in _DOMAIN_ORDER if f"{d}_energy_J" in keys]
+    domains = [d for d in DOMAINS if f"{d}_energy_J" in keys]
     peaks = sorted(k for k in keys if k.startswith("peak:"))
     params = any(r.get("parameters") for r in rows)
     head = ["rank", "architecture", "profile", *(["parameters"] if params else []),
