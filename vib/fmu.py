@@ -397,7 +397,7 @@ class FMUComponent:
         self._parameters = dict(parameters)
         self._time = math.nan
         self._book = _LogBook()
-        self._tmp = Path(tempfile.mkdtemp(prefix=f"vib-{info.model_identifier}-"))
+        self._tmp: Path | None = None
         self._fmu: Any = None
         self._instantiated = False
         self._initialized = False
@@ -415,8 +415,7 @@ class FMUComponent:
         from vib.archive import safe_extract
 
         info = self.info
-        # checked extraction: no path traversal, symlinks or zip bombs; binary present
-        safe_extract(info.path, self._tmp)
+        self._tmp = _extraction(info, safe_extract)
         md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
         self._md = md
         try:
@@ -607,7 +606,48 @@ class FMUComponent:
             self._fmu = None
             self._instantiated = False
             _FMI2_LOGS.pop(self.name, None)
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            if self._tmp is not None:
+                _release(self._tmp)
+                self._tmp = None
+
+
+# One extraction per FMU file and process, shared by its instances: they then share one
+# loaded copy of the binary (dlopen of the same path), as FMI intends for an FMU that can be
+# instantiated more than once; 30 instances of one FMU no longer load 30 libraries.
+_SHARED: dict[str, tuple[Path, int]] = {}
+
+
+def _extraction(info: ModelInfo, extract: Any) -> Path:
+    """A checked extraction of the FMU (no path traversal, symlinks or zip bombs)."""
+    from fmpy.model_description import read_model_description
+
+    key = info.sha256
+    if key in _SHARED:
+        path, count = _SHARED[key]
+        _SHARED[key] = (path, count + 1)
+        return path
+    path = Path(tempfile.mkdtemp(prefix=f"vib-{info.model_identifier}-"))
+    try:
+        extract(info.path, path)
+        md = read_model_description(str(path / "modelDescription.xml"), validate=False)
+    except BaseException:
+        shutil.rmtree(path, ignore_errors=True)
+        raise
+    if getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False):
+        return path  # private copy: a second instance gets its own library file
+    _SHARED[key] = (path, 1)
+    return path
+
+
+def _release(path: Path) -> None:
+    for key, (shared, count) in list(_SHARED.items()):
+        if shared == path:
+            if count > 1:
+                _SHARED[key] = (shared, count - 1)
+                return
+            del _SHARED[key]
+            break
+    shutil.rmtree(path, ignore_errors=True)
 
 
 class _FMUPort:
