@@ -509,3 +509,10 @@ def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in
     inverse = _run_from_folder(run_folder(study, "seed_example"))
     ax = _figure_criteria(inverse, "engine_shaft", ()).axes[0]
     assert not [t for t in ax.texts if "off scale" in t.get_text()]
+
+
+def test_report_domain_order_is_the_criteria_domains() -> None:
+    from vib.criteria import DOMAINS
+    from vib.report import _DOMAINS as REPORT_DOMAINS
+
+    assert REPORT_DOMAINS == DOMAINS

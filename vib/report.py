@@ -52,15 +52,16 @@ import numpy as np
 import numpy.typing as npt
 
 from vib import __version__
-from vib.criteria import DOMAINS
 from vib.errors import ProfileError, ReportError, VibError
-from vib.profile import Phase, Profile
-from vib.units import parse_unit
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the CLI builds its parser from this module: keep its import light
     import pandas as pd
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+
+    from vib.profile import Phase, Profile
+
+    _PhaseCache = dict[str, tuple[tuple[Phase, ...], str]]
 
 __all__ = [
     "add_report_parser",
@@ -143,6 +144,8 @@ def plot_profile(
         If ``out_path`` exists and ``overwrite`` is false, or it cannot be written.
     """
     from matplotlib.figure import Figure
+
+    from vib.units import parse_unit
 
     out_path = Path(out_path)
     if out_path.exists() and not overwrite:
@@ -248,6 +251,7 @@ def plot_profile(
 
 REPORT_FILE = "report.html"
 
+_DOMAINS = ("electric", "mechanical", "hydraulic", "pneumatic")  # = vib.criteria._DOMAINS
 _DOMAIN_COLOURS = {
     "electric": "#1f77b4",
     "mechanical": "#8c564b",
@@ -482,9 +486,6 @@ def _find_pairs(runs: list[_Run], pair: Sequence[str] | None, source: Path) -> l
     return pairs
 
 
-_PhaseCache = dict[str, tuple[tuple[Phase, ...], str]]
-
-
 def _load_phases(run: _Run, cache: _PhaseCache) -> tuple[tuple[Phase, ...], str]:
     """The flight phases of the run's profile, and a note when they are unavailable."""
     from vib.profile import load_profile
@@ -607,8 +608,8 @@ def _domain_powers(run: _Run) -> list[tuple[str, FloatArray, Mapping[str, Any]]]
     probes = run.summary.get("probes") or {}
     out = []
     domains = run.summary.get("domains") or {}
-    ordered = [d for d in DOMAINS if d in domains] + [
-        d for d in domains if d not in DOMAINS
+    ordered = [d for d in _DOMAINS if d in domains] + [
+        d for d in domains if d not in _DOMAINS
     ]
     for domain in ordered:
         entry = domains[domain]
@@ -685,7 +686,7 @@ def _figure_energy_fuel_many(runs: Sequence[_Run], groups: Sequence[str]) -> Fig
 def _figure_energy_fuel(runs: Sequence[_Run]) -> Figure:
     """Energy per domain per run as grouped bars [kWh], and the fuel delta per run [kg]."""
     domains = [
-        d for d in DOMAINS if any(d in (r.summary.get("domains") or {}) for r in runs)
+        d for d in _DOMAINS if any(d in (r.summary.get("domains") or {}) for r in runs)
     ]
     # the total is the sum of the probes counted in it: shown when it is not a single domain
     groups = [*domains, "total"] if len(domains) > 1 else domains
@@ -1004,7 +1005,7 @@ def _comparison_html(rows: Sequence[Mapping[str, Any]]) -> str:
     ranked = sorted(rows, key=_rank_key)
     keys = {k for r in rows for k in r}
     slots = sorted(k for k in keys if k.startswith("slot:"))
-    domains = [d for d in DOMAINS if f"{d}_energy_J" in keys]
+    domains = [d for d in _DOMAINS if f"{d}_energy_J" in keys]
     peaks = sorted(k for k in keys if k.startswith("peak:"))
     params = any(r.get("parameters") for r in rows)
     head = ["rank", "architecture", "profile", *(["parameters"] if params else []),
