@@ -251,7 +251,7 @@ def plot_profile(
 
 REPORT_FILE = "report.html"
 
-_DOMAINS = ("electric", "mechanical", "hydraulic", "pneumatic")  # = vib.criteria._DOMAINS
+_DOMAINS = ("electric", "mechanical", "hydraulic", "pneumatic")  # = vib.criteria.DOMAINS
 _DOMAIN_COLOURS = {
     "electric": "#1f77b4",
     "mechanical": "#8c564b",
