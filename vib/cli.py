@@ -232,8 +232,10 @@ def _parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_cmd_plot_profile)
 
     from vib.check import add_check_parser
+    from vib.report import add_report_parser
 
     add_check_parser(sub)
+    add_report_parser(sub)
 
     p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
     p.add_argument("run_dir", type=Path)
