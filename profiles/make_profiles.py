@@ -748,10 +748,12 @@ def make_mission(mission: Mission, out: Path) -> list[Path]:
 
     add(ChannelMeta("phase", "1", "hold", "Flight phase index into the sidecar's phases "
                     "(0 taxi_out ... 8 taxi_in).", "phase", 0), phase_idx)
-    add(ChannelMeta("altitude", "ft", "interpolate", "Pressure altitude (ISA), climb and "
+    # altitude and Mach drive models by value only (no derivatives): linear interpolation
+    # cannot overshoot the samples, so Mach stays >= 0 on the ground (a spline rings ~1e-9)
+    add(ChannelMeta("altitude", "ft", "linear", "Pressure altitude (ISA), climb and "
                     "descent rates after OpenAP A320 (DOMAIN.md §6.1).", "altitude", 2),
         altitude)
-    add(ChannelMeta("mach", "1", "interpolate", "Mach number from the CAS schedule of "
+    add(ChannelMeta("mach", "1", "linear", "Mach number from the CAS schedule of "
                     "DOMAIN.md §6.1 (250/290 kt, M 0.78 cap; ground speed on the ground).",
                     "Mach", 5), mach)
     add(ChannelMeta("spool_speed", "rpm", "interpolate", "Engine HP spool speed N2 [R]: "

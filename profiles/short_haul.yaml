@@ -21,12 +21,12 @@ channels:
     description: "Flight phase index into the sidecar's phases (0 taxi_out ... 8 taxi_in)."
   altitude:
     unit: "ft"
-    treatment: interpolate
+    treatment: linear
     group: "altitude"
     description: "Pressure altitude (ISA), climb and descent rates after OpenAP A320 (DOMAIN.md §6.1)."
   mach:
     unit: "1"
-    treatment: interpolate
+    treatment: linear
     group: "Mach"
     description: "Mach number from the CAS schedule of DOMAIN.md §6.1 (250/290 kt, M 0.78 cap; ground speed on the ground)."
   spool_speed:
