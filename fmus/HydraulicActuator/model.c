@@ -107,20 +107,7 @@ Status getFloat64(ModelInstance *comp, ValueReference vr, double *value) {
 /* Store a parameter after checking the mode and lo <= value <= hi (lo excluded if lo_open). */
 static Status setParameter(ModelInstance *comp, ValueReference vr, double *field, double value,
                            double lo, int lo_open, double hi) {
-    const char *unit = vrUnit(vr);
-    const int dimensionless = unit[0] == '1' && unit[1] == '\0';
-    if (!isParameterSettable(comp)) {
-        return refuseParameter(comp, vr, vrName(vr));
-    }
-    if ((lo_open ? !(value > lo) : !(value >= lo)) || !(value <= hi)) {
-        logError(comp,
-                 "parameter %s (value reference %u) = %.16g%s%s is invalid: expected a value in %s%g, %g]",
-                 vrName(vr), (unsigned)vr, value, dimensionless ? "" : " ", dimensionless ? "" : unit,
-                 lo_open ? "(" : "[", lo, hi);
-        return Error;
-    }
-    *field = value;
-    return OK;
+    return setParameterInRange(comp, vr, vrName(vr), vrUnit(vr), field, value, lo, lo_open, hi);
 }
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {

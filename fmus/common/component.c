@@ -99,6 +99,24 @@ Status refuseUnknown(ModelInstance *comp, ValueReference vr) {
     return Error;
 }
 
+Status setParameterInRange(ModelInstance *comp, ValueReference vr, const char *name,
+                           const char *unit, double *field, double value, double lo, int lo_open,
+                           double hi) {
+    const int dimensionless = unit[0] == '1' && unit[1] == '\0';
+    if (!isParameterSettable(comp)) {
+        return refuseParameter(comp, vr, name);
+    }
+    if ((lo_open ? !(value > lo) : !(value >= lo)) || !(value <= hi)) {
+        logError(comp,
+                 "parameter %s (value reference %u) = %.16g%s%s is invalid: expected a value in %s%g, %g]",
+                 name, (unsigned)vr, value, dimensionless ? "" : " ", dimensionless ? "" : unit,
+                 lo_open ? "(" : "[", lo, hi);
+        return Error;
+    }
+    *field = value;
+    return OK;
+}
+
 const char *vibModeName(Mode mode) {
     switch (mode) {
         case ModeInstantiated: return "Instantiated";

@@ -102,6 +102,12 @@ Status refuseOutput(ModelInstance *comp, ValueReference vr, const char *name);
 Status refuseParameter(ModelInstance *comp, ValueReference vr, const char *name);
 Status refuseUnknown(ModelInstance *comp, ValueReference vr);
 
+/* Store a parameter after checking the mode and lo <= value <= hi (lo excluded if lo_open);
+ * the error names the parameter, its value reference, the value with its unit and the range. */
+Status setParameterInRange(ModelInstance *comp, ValueReference vr, const char *name,
+                           const char *unit, double *field, double value, double lo, int lo_open,
+                           double hi);
+
 /* ---- implemented by every fmus/<Name>/model.c -------------------------------------- */
 
 /* Set the start value of every variable in comp->modelData (inputs, parameters, states, outputs). */
