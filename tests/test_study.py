@@ -207,3 +207,22 @@ def test_dask_local_cluster_gives_identical_numbers(tmp_path, build_dir) -> None
 def test_compare_needs_something_to_compare(capsys) -> None:
     assert main(["compare"]) == 2
     assert "give one or more manifests, or --space SPACE" in capsys.readouterr().err
+
+
+def test_progress_bar_shows_each_running_runs_simulated_time(capsys) -> None:
+    from types import SimpleNamespace
+
+    from vib.study import PlannedRun, RunOutcome, RunSpec, _Progress
+
+    progress = _Progress(total=2, quiet=False)
+    progress.tty = True  # as on a terminal
+    run = PlannedRun(RunSpec("a.yaml"), "f" * 64, "/tmp/x", "conventional", "short_haul")
+    progress.start(run, SimpleNamespace(time=1234.4))
+    progress.refresh()
+    err = capsys.readouterr().err
+    assert "0/2 runs (0 failed)" in err
+    assert "conventional x short_haul t=1234 s" in err
+    progress.update(RunOutcome(run, "ok"))
+    err = capsys.readouterr().err
+    assert "[###############...............] 1/2 runs" in err
+    assert "t=1234" not in err  # a finished run is no longer listed

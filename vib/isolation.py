@@ -68,6 +68,7 @@ __all__ = [
     "isolation_context",
     "run_isolated",
     "simulate_isolated",
+    "new_tracker",
     "tracking",
 ]
 
@@ -320,12 +321,21 @@ class _Run:
         return instance, fmu, t
 
 
+def new_tracker() -> Tracker:
+    """A tracker in shared memory (instance -1, time NaN) for :func:`run_isolated`."""
+    tracker = _context().RawValue(Tracker)
+    tracker.instance = -1
+    tracker.time = math.nan
+    return tracker  # type: ignore[no-any-return]
+
+
 def run_isolated(
     fn: Callable[..., T],
     /,
     *args: Any,
     timeout: float | None = None,
     memory_limit_mb: int | None = None,
+    progress_tracker: Tracker | None = None,
     **kwargs: Any,
 ) -> T:
     """Run ``fn(*args, **kwargs)`` in a child process and return its result.
@@ -341,6 +351,9 @@ def run_isolated(
     memory_limit_mb
         Allowed growth of the child's address space [MB] once ``fn`` starts; ``None``: no
         limit. Linux/Unix only (``RLIMIT_AS``).
+    progress_tracker
+        A shared tracker from :func:`new_tracker` to use instead of a private one, so that
+        the caller can read the child's simulated time while it runs (progress display).
 
     Returns
     -------
@@ -366,9 +379,7 @@ def run_isolated(
         msg = f"memory_limit_mb must be a positive number of megabytes (got {memory_limit_mb!r})"
         raise ValueError(msg)
     ctx = _context()
-    tracker = ctx.RawValue(Tracker)
-    tracker.instance = -1
-    tracker.time = math.nan
+    tracker = progress_tracker if progress_tracker is not None else new_tracker()
     receiver, sender = ctx.Pipe(duplex=False)
     run = _Run(fn, timeout, memory_limit_mb)
     temp_dir = tempfile.mkdtemp(prefix="vib-isolated-")

@@ -352,19 +352,24 @@ def execute_run(spec: RunSpec, folder: str, run_id: str) -> dict[str, Any]:
     return summary
 
 
-def _guarded(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None) -> dict[str, Any]:
+def _guarded(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None,
+             tracker: Any = None) -> dict[str, Any]:
     """Run in a child process when possible (Dask workers may be daemonic: run in place)."""
     if multiprocessing.current_process().daemon:
         return execute_run(spec, folder, run_id)
     from vib.isolation import run_isolated
 
-    return run_isolated(execute_run, spec, folder, run_id, timeout=timeout, memory_limit_mb=memory_mb)  # type: ignore[no-any-return]
+    return run_isolated(  # type: ignore[no-any-return]
+        execute_run, spec, folder, run_id, timeout=timeout, memory_limit_mb=memory_mb,
+        progress_tracker=tracker,
+    )
 
 
-def _attempt(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None) -> tuple[str, dict[str, Any] | None, str | None]:
+def _attempt(spec: RunSpec, folder: str, run_id: str, timeout: float | None, memory_mb: int | None,
+             tracker: Any = None) -> tuple[str, dict[str, Any] | None, str | None]:
     """Never raises: ('ok', summary, None) or ('failed', None, message)."""
     try:
-        return "ok", _guarded(spec, folder, run_id, timeout, memory_mb), None
+        return "ok", _guarded(spec, folder, run_id, timeout, memory_mb, tracker), None
     except VibError as e:
         return "failed", None, str(e)
     except Exception as e:  # a bug: keep the traceback in the log and the error file
@@ -397,22 +402,38 @@ class _Progress:
         self.quiet = quiet
         self.tty = sys.stderr.isatty()
         self.t0 = _time.perf_counter()
+        self.running: dict[str, tuple[str, Any]] = {}  # run id -> (label, shared tracker)
+
+    def start(self, run: PlannedRun, tracker: Any) -> None:
+        self.running[run.run_id] = (f"{run.architecture} x {run.profile}", tracker)
+
+    def refresh(self) -> None:
+        """Redraw the bar with each running run's simulated time (terminal only)."""
+        if self.quiet or not self.tty:
+            return
+        width = 30
+        filled = int(width * self.done / max(self.total, 1))
+        bar = "#" * filled + "." * (width - filled)
+        now = []
+        for label, tracker in list(self.running.values())[:3]:
+            t = getattr(tracker, "time", math.nan)
+            now.append(f"{label[:28]} t={t:.0f} s" if t == t else f"{label[:28]} starting")
+        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), "
+                         f"{_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:90]:<90}")
+        sys.stderr.flush()
 
     def update(self, outcome: RunOutcome) -> None:
         self.done += 1
         self.failed += outcome.status == "failed"
+        self.running.pop(outcome.run.run_id, None)
         if self.quiet:
             return
         what = f"{outcome.run.architecture} x {outcome.run.profile}"
         if self.tty:
-            width = 30
-            filled = int(width * self.done / max(self.total, 1))
-            bar = "#" * filled + "." * (width - filled)
-            sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), "
-                             f"{_time.perf_counter() - self.t0:.0f} s  last: {what[:40]:<40}")
+            self.refresh()
             if self.done == self.total:
                 sys.stderr.write("\n")
-            sys.stderr.flush()
+                sys.stderr.flush()
         else:
             _log.info("run %d/%d %s: %s%s", self.done, self.total, outcome.status, what,
                       f" ({outcome.seconds:.1f} s)" if outcome.status == "ok" else
@@ -477,14 +498,22 @@ def run_study(
     if todo and scheduler:
         _run_dask(todo, scheduler, timeout, memory_limit_mb, finish)
     elif todo:
+        from vib.isolation import new_tracker
+
         n = workers or os.cpu_count() or 1
         with ThreadPoolExecutor(max_workers=n, thread_name_prefix="vib-run") as pool:
             pending: dict[Future[tuple[str, dict[str, Any] | None, str | None]], tuple[PlannedRun, float]] = {}
+
+            def attempt(run: PlannedRun, tracker: Any) -> tuple[str, dict[str, Any] | None, str | None]:
+                progress.start(run, tracker)
+                return _attempt(run.spec, run.folder, run.run_id, timeout, memory_limit_mb, tracker)
+
             for run in todo:
-                fut = pool.submit(_attempt, run.spec, run.folder, run.run_id, timeout, memory_limit_mb)
+                fut = pool.submit(attempt, run, new_tracker())
                 pending[fut] = (run, _time.perf_counter())
             while pending:
-                ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                ready, _ = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                progress.refresh()
                 for fut in ready:
                     run, t0 = pending.pop(fut)
                     status, summary, error = fut.result()
