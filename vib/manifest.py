@@ -217,8 +217,8 @@ class _ManifestFile(_Body):
     description: str = ""
     profile: str | None = None
     grid: Grid
-    solver: Solver = Field(default_factory=Solver)  # type: ignore[arg-type]
-    record: Record = Field(default_factory=Record)  # type: ignore[arg-type]
+    solver: Solver = Field(default_factory=Solver)
+    record: Record = Field(default_factory=Record)
 
 
 class _PointFile(BaseModel):
