@@ -36,14 +36,14 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import BinaryIO
+from typing import IO
 from xml.etree import ElementTree
 
 from vib.errors import FMULoadError
 
 __all__ = [
-    "MiB",
     "ArchiveInfo",
+    "MiB",
     "extracted",
     "inspect_archive",
     "platform_name",
@@ -111,13 +111,13 @@ def platform_name(fmi_major: int) -> str:
     fmi_major
         2 (``linux64``, ``win64``, ``darwin64``) or 3 (``x86_64-linux``, ...).
     """
-    import fmpy  # type: ignore[import-untyped]
+    import fmpy
 
     return str(fmpy.platform if fmi_major == 2 else fmpy.platform_tuple)
 
 
 def _library_suffix() -> str:
-    import fmpy  # type: ignore[import-untyped]
+    import fmpy
 
     return str(fmpy.sharedLibraryExtension)
 
@@ -309,7 +309,7 @@ def inspect_archive(
 def _copy_limited(
     path: Path,
     name: str,
-    src: BinaryIO,
+    src: IO[bytes],
     write: Callable[[bytes], object],
     entry_limit: int,
     total_left: int,
@@ -428,7 +428,7 @@ def _extract_all(path: Path, out: Path, max_total_bytes: int) -> None:
                 target.parent.mkdir(parents=True, exist_ok=True)
                 if not _inside(out, target.parent):
                     msg = f"unsafe archive: entry {info.filename!r} resolves outside {out}"
-                    raise FMULoadError(path, msg)
+                    raise FMULoadError(path, msg)  # noqa: TRY301 - re-raised as is below
                 mode = 0o755 if (info.external_attr >> 16) & 0o111 else 0o644
                 fd = os.open(target, flags, mode)
                 with os.fdopen(fd, "wb") as dst, zf.open(info) as src:

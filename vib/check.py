@@ -205,8 +205,8 @@ def _fmt_bytes(n: int) -> str:
 
 
 def _model_description_checks(folder: Path) -> list[Requirement]:
-    from fmpy.model_description import read_model_description  # type: ignore[import-untyped]
-    from fmpy.validation import validate_fmu  # type: ignore[import-untyped]
+    from fmpy.model_description import read_model_description
+    from fmpy.validation import validate_fmu
 
     group = "model description"
     reqs: list[Requirement] = []

@@ -234,8 +234,8 @@ def _check_window(window: float, t0: float, te: float) -> float:
     if not np.isfinite(T) or T <= 0.0:
         msg = f"window must be a finite number > 0 s, got {T!r} s"
         raise CriteriaError(msg)
-    if T > span:
-        if T <= span * (1.0 + _WINDOW_SLACK):
+    if T > span:  # noqa: SIM300 - T is the window, not a constant
+        if T <= span * (1.0 + _WINDOW_SLACK):  # noqa: SIM300
             return span
         msg = (
             f"window {T!r} s is longer than the run, {span!r} s (from t0 = {t0!r} s "
@@ -907,13 +907,13 @@ def criteria_summary(
         criteria[name] = {**_entry(c), "domain": domain}
 
     by_domain: dict[str, dict[str, object]] = {}
-    for domain in DOMAINS:
-        names = [n for n in powers if domains[n] == domain]
+    for dom in DOMAINS:
+        names = [n for n in powers if domains[n] == dom]
         if not names:
             continue
         summed = np.sum([powers[n] for n in names], axis=0)
         c = power_criteria(t, summed, min(windows[n] for n in names), interpolation=interpolation)
-        by_domain[domain] = {**_entry(c), "probes": names}
+        by_domain[dom] = {**_entry(c), "probes": names}
 
     total: dict[str, object] | None = None
     if powers:

@@ -432,6 +432,7 @@ class FMUComponent:
         self._set_parameters()
 
     def _open_fmi2(self, md: Any) -> None:
+        from fmpy import calloc, free
         from fmpy.fmi2 import (
             FMU2Slave,
             fmi2CallbackAllocateMemoryTYPE,
@@ -439,7 +440,6 @@ class FMUComponent:
             fmi2CallbackFunctions,
             fmi2CallbackLoggerTYPE,
         )
-        from fmpy import calloc, free
 
         fmu = FMU2Slave(
             guid=md.guid,
@@ -455,7 +455,7 @@ class FMUComponent:
             from fmpy.logging import addLoggerProxy
 
             addLoggerProxy(ctypes.byref(callbacks))
-        except Exception as e:  # the proxy formats variadic messages; without it they are raw
+        except Exception as e:  # noqa: BLE001 - the proxy formats variadic messages; else raw
             _log.debug("fmpy logger proxy unavailable: %s", e)
         self._callbacks = callbacks
         _FMI2_LOGS[self.name] = self._book
@@ -512,7 +512,7 @@ class FMUComponent:
             if info.major == 3:
                 fname = {"Real": "Float64", "Integer": _fmi3_int_name(var.fmi_type)}.get(fname, fname)
             setter = getattr(fmu, f"set{fname}")
-            self._call(lambda s=setter, v=value: s(vr, [v]), f"fmi{info.major}Set{fname}", detail=f"setting parameter {pname} = {value!r}")
+            self._call(lambda s=setter, v=value, r=vr: s(r, [v]), f"fmi{info.major}Set{fname}", detail=f"setting parameter {pname} = {value!r}")
 
     # -- error handling -------------------------------------------------------------
 
@@ -570,7 +570,7 @@ class FMUComponent:
         if self.info.major == 2:
             status = self._do_step_fn(self._component, time, step, 1)
             if status > 1:
-                raise self._fail("fmi2DoStep", status)
+                raise self._fail("fmi2DoStep", status)  # noqa: EM101 - names the FMI call
         else:
             status = self._do_step_fn(
                 self._component, time, step, True,
@@ -578,9 +578,9 @@ class FMUComponent:
                 ctypes.byref(self._early), ctypes.byref(self._last_t),
             )
             if status > 1:
-                raise self._fail("fmi3DoStep", status)
+                raise self._fail("fmi3DoStep", status)  # noqa: EM101 - names the FMI call
             if self._term.value:
-                raise self._fail("fmi3DoStep", 3, "the FMU requested to terminate the simulation")
+                raise self._fail("fmi3DoStep", 3, "the FMU requested to terminate the simulation")  # noqa: EM101
         self._time = time + step
 
     def close(self) -> None:
@@ -591,16 +591,16 @@ class FMUComponent:
                 try:
                     if self._initialized:
                         fmu.terminate()
-                except Exception as e:  # an FMU in Error state may refuse terminate
+                except Exception as e:  # noqa: BLE001 - an FMU in Error state may refuse terminate
                     _log.debug("%s: terminate failed: %s", self.name, e)
                 try:
                     fmu.freeInstance()
-                except Exception as e:
+                except Exception as e:  # noqa: BLE001 - best-effort cleanup, logged
                     _log.debug("%s: freeInstance failed: %s", self.name, e)
             elif fmu is not None:
                 try:
                     fmu.freeLibrary()
-                except Exception as e:
+                except Exception as e:  # noqa: BLE001 - best-effort cleanup, logged
                     _log.debug("%s: freeLibrary failed: %s", self.name, e)
         finally:
             self._fmu = None
@@ -666,8 +666,9 @@ class _FMUPort:
         self._out_vrs = (vr * max(self._n_out, 1))(*[info.variables[n].value_reference for n in outputs])
         self._in_buf = (ctypes.c_double * max(self._n_in, 1))()
         self._out_buf = (ctypes.c_double * max(self._n_out, 1))()
-        self._in_view = np.frombuffer(self._in_buf, dtype=np.float64)
-        self._out_view = np.frombuffer(self._out_buf, dtype=np.float64)
+        # ctypes arrays support the buffer protocol; numpy's stubs do not list them
+        self._in_view = np.frombuffer(self._in_buf, dtype=np.float64)  # type: ignore[call-overload]
+        self._out_view = np.frombuffer(self._out_buf, dtype=np.float64)  # type: ignore[call-overload]
 
     def set(self, values: npt.NDArray[np.float64]) -> None:
         """Set the inputs (FMI 2 fmi2SetReal / FMI 3 fmi3SetFloat64)."""

@@ -28,7 +28,7 @@ import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
-import fmpy  # type: ignore[import-untyped]
+import fmpy
 
 import vib
 from vib.errors import FMUBuildError

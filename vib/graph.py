@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import difflib
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -278,12 +278,12 @@ class _Builder:
                 self.err(loc, f"'{fmu_name}' of {name} is a constant and cannot be set")
                 continue
             expected = {"real": (float, int), "integer": (int,), "boolean": (bool,), "string": (str,)}.get(var.type)
-            if expected is None or isinstance(value, bool) and var.type != "boolean" or not isinstance(value, expected):
+            if expected is None or (isinstance(value, bool) and var.type != "boolean") or not isinstance(value, expected):
                 self.err(loc, f"expected a {var.type} value for '{fmu_name}' ({var.fmi_type}) (got {value!r})")
                 continue
             if var.type in ("real", "integer"):
-                v = float(value)  # type: ignore[arg-type]
-                if var.min is not None and v < var.min or var.max is not None and v > var.max:
+                v = float(value)
+                if (var.min is not None and v < var.min) or (var.max is not None and v > var.max):
                     self.err(loc, f"value {value!r} is outside the range [{var.min}, {var.max}] of '{fmu_name}'")
 
     def source_slot(self, ref: str, loc: str) -> int | None:
@@ -306,7 +306,7 @@ class _Builder:
         """Slot of a recorded signal (probe, fuel): any exchanged input/output or a node."""
         if ref in self.index:
             return self.index[ref]
-        comp, var = split_ref(ref)
+        _comp, var = split_ref(ref)
         if not var:
             return None  # unknown nodes are reported by the manifest stage
         v = self.variable(ref, loc)
@@ -419,7 +419,7 @@ class _Builder:
                             + "; use 'interpolate' or 'smooth'",
                         )
                         continue
-                    si: Unit = getattr(channel, "si_unit")
+                    si: Unit = getattr(channel, "si_unit")  # noqa: B009 - channels: object
                     if order:
                         exps = list(si.exponents)
                         exps[2] -= order
@@ -606,7 +606,8 @@ class _Builder:
                 continue
             if v in self.in_source or v in self.node_src:
                 op = self._single(v, avail, read_done, None)
-                assert op is not None and not isinstance(op, Loop)
+                assert op is not None
+                assert not isinstance(op, Loop)
                 _append(body, op)
             elif v in self.owner and not self.owner[v][2]:
                 ci = self.owner[v][0]
@@ -635,7 +636,7 @@ class _Builder:
         return Loop(name, names, np.array(tear_sorted, np.intp), tuple(body), update)
 
 
-def _append(ops: list, op: object) -> None:  # type: ignore[type-arg]
+def _append(ops: list[Any], op: object) -> None:
     """Append, merging consecutive transfers into one vectorised transfer."""
     if isinstance(op, Transfer) and ops and isinstance(ops[-1], Transfer):
         last = ops[-1]
@@ -727,7 +728,7 @@ def _cyclic_size(members: set[int], succ: Mapping[int, list[int]]) -> int:
     return sum(len(c) for c in _tarjan(len(order), graph) if len(c) > 1 or c[0] in graph[c[0]])
 
 
-def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: object) -> set[int]:
+def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: Callable[[int], bool]) -> set[int]:
     """Greedy feedback set of input slots: cut the incoming edges of the chosen slots.
 
     Each round tears the candidate that leaves the fewest variables on a cycle (ties: more
@@ -735,7 +736,7 @@ def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: o
     coupling variables as possible whatever order the manifest declares things in.
     """
     tear: set[int] = set()
-    candidates = sorted(u for u in members if tearable(u))  # type: ignore[operator]
+    candidates = sorted(u for u in members if tearable(u))
 
     def cut_graph(extra: int | None = None) -> dict[int, list[int]]:
         cut = tear | ({extra} if extra is not None else set())

@@ -58,7 +58,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 from vib.errors import FMUCrashError, MemoryLimitError, RunTimeoutError, VibError
 
 if TYPE_CHECKING:
-    from vib.graph import ComponentPlan, Exchange
+    from vib.graph import ComponentPlan
     from vib.manifest import Architecture
     from vib.record import RunResult
 
@@ -66,9 +66,9 @@ __all__ = [
     "IsolationContext",
     "Tracker",
     "isolation_context",
+    "new_tracker",
     "run_isolated",
     "simulate_isolated",
-    "new_tracker",
     "tracking",
 ]
 
@@ -128,7 +128,7 @@ def _context() -> Any:
 def _address_space() -> int | None:
     """The current virtual memory size of this process [bytes], if the OS tells."""
     try:
-        with open("/proc/self/status", encoding="ascii") as f:
+        with Path("/proc/self/status").open(encoding="ascii") as f:
             for line in f:
                 if line.startswith("VmSize:"):
                     return int(line.split()[1]) * 1024
@@ -154,7 +154,7 @@ def _error_state(exc: BaseException) -> bytes:
     for key, value in vars(exc).items():
         try:
             pickle.dumps(value)
-        except Exception:  # noqa: BLE001 - drop what cannot cross the process boundary
+        except Exception:  # noqa: BLE001, S112 - drop what cannot cross the process boundary
             continue
         state[key] = value
     return pickle.dumps(state)
@@ -194,7 +194,7 @@ def _child_main(
     log_level: int,
     temp_dir: str,
 ) -> None:
-    global _CONTEXT  # noqa: PLW0603 - one isolated run per child process
+    global _CONTEXT  # one isolated run per child process
     os.environ.clear()
     os.environ.update(environ)
     # everything the run extracts goes below a folder the parent removes, even after a crash
@@ -228,7 +228,7 @@ def _child_main(
         if isinstance(e, Exception):  # never re-raise SystemExit/KeyboardInterrupt in the parent
             try:
                 blob = pickle.dumps(e)
-                pickle.loads(blob)  # noqa: S301 - our own bytes
+                pickle.loads(blob)  # our own bytes
             except Exception:  # noqa: BLE001
                 blob = None
         conn.send(("exception", blob, type(e).__qualname__, str(e), text))
@@ -249,7 +249,7 @@ def _rebuild_vib_error(module: str, qualname: str, message: str, state: bytes, t
             raise TypeError(qualname)  # noqa: TRY301
         exc = cls.__new__(cls)
         exc.args = (message,)
-        exc.__dict__.update(pickle.loads(state))  # noqa: S301 - from our own child
+        exc.__dict__.update(pickle.loads(state))  # from our own child
     except Exception:  # noqa: BLE001 - the class cannot be rebuilt: keep the message
         exc = VibError(message)
     exc.add_note(f"raised in an isolated child process:\n{text}")
@@ -279,9 +279,9 @@ class _Run:
         except (EOFError, OSError):
             return False
         if raw[:1] == b"R":
-            self.outcome = _Outcome("result", pickle.loads(raw[1:]))  # noqa: S301 - our child
+            self.outcome = _Outcome("result", pickle.loads(raw[1:]))  # our child
             return True
-        msg = pickle.loads(raw)  # noqa: S301 - our child
+        msg = pickle.loads(raw)  # our child
         kind = msg[0]
         if kind == "component":
             self.components[msg[1]] = (msg[2], msg[3])
@@ -298,7 +298,7 @@ class _Run:
             blob, type_name, message, text = msg[1:]
             exc: BaseException
             if blob is not None:
-                exc = pickle.loads(blob)  # noqa: S301 - our child
+                exc = pickle.loads(blob)  # our child
             else:
                 exc = RuntimeError(f"{type_name}: {message}")
             if text:
@@ -430,7 +430,8 @@ def run_isolated(
         exitcode = process.exitcode
         process.close()
         shutil.rmtree(temp_dir, ignore_errors=True)
-    return _conclude(run, tracker, killed, exitcode)
+    result: T = _conclude(run, tracker, killed, exitcode)  # fn's value, unpickled
+    return result
 
 
 def _conclude(run: _Run, tracker: Tracker, killed: bool, exitcode: int | None) -> Any:

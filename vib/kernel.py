@@ -53,7 +53,7 @@ from collections.abc import Callable, Mapping, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -90,6 +90,7 @@ IntArray = npt.NDArray[np.int64]
 
 _SOURCE = Path(__file__).resolve().parent / "_kernel" / "vib_kernel.c"
 _LIBRARY = "libvib_kernel.so"
+_COMPONENT = "vib_kernel"  # the component named in build errors
 _FLAGS = (
     "-std=c99",
     "-O2",
@@ -191,7 +192,7 @@ def build_kernel(out_dir: Path | None = None) -> Path:
     target = root / _LIBRARY
     if target.is_file():
         return target
-    compiler = _find_compiler("vib_kernel")
+    compiler = _find_compiler(_COMPONENT)
     root.mkdir(parents=True, exist_ok=True)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{_LIBRARY}.", suffix=".tmp", dir=root)
     os.close(fd)
@@ -203,10 +204,11 @@ def build_kernel(out_dir: Path | None = None) -> Path:
         if result.returncode != 0:
             detail = (result.stderr or result.stdout).strip()
             msg = f"compilation failed (exit code {result.returncode}):\n{detail}"
-            raise FMUBuildError("vib_kernel", msg)
+            raise FMUBuildError(_COMPONENT, msg)
         tmp.replace(target)
     except OSError as e:
-        raise FMUBuildError("vib_kernel", f"cannot run the C compiler {compiler[0]!r}: {e}") from e
+        msg = f"cannot run the C compiler {compiler[0]!r}: {e}"
+        raise FMUBuildError(_COMPONENT, msg) from e
     finally:
         tmp.unlink(missing_ok=True)
     return target
@@ -339,8 +341,9 @@ def _numpy_blas() -> _Blas:
             continue
         for prefix, suffix in (("scipy_", "64_"), ("", "64_")):
             try:
+                # a symbol that resolves is never NULL, so each address is an int
                 addrs = {
-                    name: ctypes.cast(getattr(lib, f"{prefix}{sym}{suffix}"), _p).value
+                    name: cast(int, ctypes.cast(getattr(lib, f"{prefix}{sym}{suffix}"), _p).value)
                     for name, sym in (("ddot", "cblas_ddot"), ("dgemv", "cblas_dgemv"), ("dgesv", "dgesv_"))
                 }
             except AttributeError:

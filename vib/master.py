@@ -54,8 +54,10 @@ CHUNK = 20_000
 class ProfileLike(Protocol):
     """What the master needs of a profile."""
 
-    start: float
-    stop: float
+    @property
+    def start(self) -> float: ...
+    @property
+    def stop(self) -> float: ...
 
     def evaluate(self, channel: str, times: Any, derivative: int = 0) -> FloatArray: ...
 
@@ -107,7 +109,8 @@ def make_grid(
         problems.append(arch.problem("grid.step", f"step must be positive (got {h})"))
     if problems:
         raise ManifestError(problems)
-    assert t0 is not None and te is not None
+    assert t0 is not None
+    assert te is not None
     n = round((te - t0) / h)
     if n < 1 or abs(t0 + n * h - te) > 1e-9 * max(1.0, abs(te), abs(t0)):
         raise ManifestError([
@@ -120,11 +123,11 @@ def make_grid(
     if profile is not None and arch.inputs:
         eps = 1e-9 * max(1.0, abs(te))
         if t0 < profile.start - eps or te > profile.stop + eps:
-            raise ProfileError(
+            msg = (
                 f"the simulation interval [{t0}, {te}] s extends beyond the profile "
-                f"[{profile.start}, {profile.stop}] s",
-                path=getattr(profile, "path", None),
+                f"[{profile.start}, {profile.stop}] s"
             )
+            raise ProfileError(msg, path=getattr(profile, "path", None))
     return Grid(float(t0), float(te), float(h), int(n))
 
 
@@ -292,9 +295,16 @@ class _Runner:
             count[0] += 1
             return self._residual(st, np.asarray(x, dtype=np.float64))
 
-        method = "broyden1" if self.method == "broyden" else "hybr"
-        options = {"maxiter": self.max_iter} if method == "broyden1" else {"maxfev": self.max_iter * (len(st.x) + 1)}
-        sol = optimize.root(fun, st.x, method=method, options=options)
+        # one call per method: scipy's stubs type method and options together
+        if self.method == "broyden":
+            method = "broyden1"
+            sol = optimize.root(fun, st.x, method="broyden1", options={"maxiter": self.max_iter})
+        else:
+            method = "hybr"
+            maxfev = self.max_iter * (len(st.x) + 1)
+            # scipy-stubs misspell hybr's "maxfev" option as "maxffev"
+            options = {"maxfev": maxfev}
+            sol = optimize.root(fun, st.x, method="hybr", options=options)  # type: ignore[call-overload]
         x = np.asarray(sol.x, dtype=np.float64)
         r = self._residual(st, x)
         if not self._converged(r, x):
@@ -382,8 +392,8 @@ def simulate_wired(
     node_res = np.zeros((n_rec, len(node_names)))
     bindings = wired.profile_bindings
     bind_slots = np.array([b.slot for b in bindings], dtype=np.intp)
-    bind_a = np.array([b.a for b in bindings])
-    bind_b = np.array([b.b for b in bindings])
+    bind_a = np.array([b.a for b in bindings], dtype=np.float64)
+    bind_b = np.array([b.b for b in bindings], dtype=np.float64)
     if bindings and profile is None:
         raise ManifestError([Problem("the architecture binds profile channels but no profile was given", path=str(wired.architecture.path))])
 

@@ -586,12 +586,13 @@ def _parse_sidecar(text: str, path: Path, raw: bytes, first_line: int = 1) -> _S
     """Parse and validate sidecar YAML; ``first_line`` is the file line of the YAML's line 1."""
     try:
         root = yaml.compose(text, Loader=_Loader)
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+        data = yaml.load(text, Loader=_Loader)  # _Loader is a SafeLoader subclass
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = None if mark is None else mark.line + first_line
-        problem = getattr(e, "problem", None) or str(e)
-        raise ProfileError(f"invalid YAML: {problem}", path=_at(path, line)) from e
+        reason = getattr(e, "problem", None) or str(e)
+        msg = f"invalid YAML: {reason}"
+        raise ProfileError(msg, path=_at(path, line)) from e
     if root is None or not isinstance(data, dict):
         msg = "sidecar must be a YAML mapping with at least 'channels'"
         raise ProfileError(msg, path=path)
@@ -703,7 +704,7 @@ def _header_block(text: str) -> tuple[int, str]:
         if not line.startswith("#"):
             break
         body = line[1:]
-        block.append(body[1:] if body.startswith(" ") else body)
+        block.append(body.removeprefix(" "))
     return len(block), "\n".join(block)
 
 
@@ -930,6 +931,7 @@ def _build_curve(
 
         order = spec.order or 4
         fs = 1.0 / float(np.mean(np.diff(times)))
+        assert spec.cutoff is not None  # the sidecar model requires it for method 'lowpass'
         sos = butter(order, spec.cutoff, btype="low", fs=fs, output="sos")
         fitted = np.asarray(sosfiltfilt(sos, values), dtype=np.float64)
         spline = make_interp_spline(times, fitted, k=3)
@@ -960,7 +962,7 @@ def _build_curve(
 
 
 def _default_group(unit: Unit) -> str:
-    groups = {
+    groups: dict[tuple[int, ...], str] = {
         (0, 0, 0, 0, 0, 0, 0, 1): "angle",
         (0, 0, -1, 0, 0, 0, 0, 1): "angular speed",
         (1, 2, -2, 0, 0, 0, 0, 0): "moment",

@@ -44,6 +44,7 @@ import tempfile
 import textwrap
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from html.parser import HTMLParser
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -238,7 +239,7 @@ def plot_profile(
     try:
         out_path.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(tmp, format="png", metadata={"Software": None})
-        os.replace(tmp, out_path)
+        tmp.replace(out_path)
     except OSError as e:
         tmp.unlink(missing_ok=True)
         msg = f"{out_path}: cannot write the figure: {e.strerror or e}"
@@ -907,7 +908,7 @@ def _write_file(path: Path, data: bytes) -> None:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         Path(tmp).chmod(0o644)  # mkstemp creates 0600; a report is meant to be read
-        os.replace(tmp, path)
+        Path(tmp).replace(path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -973,7 +974,7 @@ def _comparison_rows(
             msg = f"{csv}: cannot read: {e}"
             raise ReportError(msg) from e
         rows = [
-            {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
+            {str(k): (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in r.items()}
             for r in table.to_dict(orient="records")
         ]
         return rows, "comparison.csv"
@@ -1227,9 +1228,11 @@ def _plan(
 
     rows, where = _comparison_rows(source, kind, runs)
     sections.append(_Section("Comparison", 2, [
-        '<p class="small">ranked by fuel delta, then total peak power (failed runs last); '
-        f"from {html.escape(where)}; energies in kWh, powers in kW (peaks: P_peak over each "
-        "probe's window T), fuel in kg</p>",
+        (
+            '<p class="small">ranked by fuel delta, then total peak power (failed runs last); '
+            f"from {html.escape(where)}; energies in kWh, powers in kW (peaks: P_peak over each "
+            "probe's window T), fuel in kg</p>"
+        ),
         _comparison_html(rows),
     ]))
     ok = [r for r in runs if r.ok]
@@ -1241,8 +1244,10 @@ def _plan(
     for i, pair in enumerate(pairs, 1):
         sections.append(_pair_section(i, pair, figure))
     sections.append(_Section("Loop statistics", 2, [
-        '<p class="small">Newton iterations of each algebraic loop per communication step '
-        "and the largest residual over the run</p>",
+        (
+            '<p class="small">Newton iterations of each algebraic loop per communication step '
+            "and the largest residual over the run</p>"
+        ),
         _loop_table(runs),
     ]))
     cache: _PhaseCache = {}
@@ -1321,7 +1326,7 @@ def _run_section(run: _Run, cache: _PhaseCache, figure: _AddFigure) -> _Section:
             sec.blocks.append(f'<p class="error">{html.escape(text)}</p>')
             continue
         figure(sec, f"{run.key}-{_slug(probe)}.png",
-               lambda p=probe: _figure_criteria(run, p, phases),
+               partial(_figure_criteria, run, probe, phases),
                f"{run.label}: {probe}: P, P_f (T = {criteria[probe]['window_s']:g} s), P_avg, "
                "P_peak and the running peak (seed Fig. 11)")
     return sec
@@ -1379,5 +1384,5 @@ def report_command(args: argparse.Namespace) -> int:
     :class:`~vib.errors.ReportError` (or another :class:`~vib.errors.VibError`) for the CLI.
     """
     page = write_report(args.dir, args.out, force=args.force, pair=args.pair)
-    print(page)  # noqa: T201 - the command's output
+    print(page)  # the command's output
     return 0

@@ -109,6 +109,7 @@ def evaluate(text: str, values: Mapping[str, float]) -> float:
 
     def ev(node: ast.expr) -> float:
         if isinstance(node, ast.Constant):
+            assert isinstance(node.value, int | float)  # _compile allows only numeric constants
             return float(node.value)
         if isinstance(node, ast.Name):
             return float(values[node.id])
@@ -384,7 +385,7 @@ _ENGINE = Role(
     ),
     capabilities=Capabilities(),
     rest=(("P_shaft", 0.0), ("mdot_bleed", 0.0), ("mdot_fuel_base", FUEL_CRUISE),
-          ("omega_spool", OMEGA_PAD)),  # fmt: skip
+          ("omega_spool", OMEGA_PAD)),
     operating_points=(
         OperatingPoint(
             "no off-take", "no shaft power and no bleed cost no fuel", (),
@@ -1021,7 +1022,8 @@ def check_role(
         try:
             unit_status, unit_found = _check_unit(rv, var)
         except UnitError as e:  # a role unit that does not parse is a bug in this module
-            raise VibError(f"role '{the_role.name}' variable {rv.name}: {e}") from e
+            msg = f"role '{the_role.name}' variable {rv.name}: {e}"
+            raise VibError(msg) from e
         if unit_status == "FAIL":
             problems.append(unit_found)
         found = f"{var.causality}, {var.fmi_type}, {unit_found}"

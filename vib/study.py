@@ -34,7 +34,7 @@ import os
 import sys
 import time as _time
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Hashable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -332,11 +332,10 @@ def _slug(text: str) -> str:
 
 def execute_run(spec: RunSpec, folder: str, run_id: str) -> dict[str, Any]:
     """Simulate one run and write its folder; return its summary (runs in a child)."""
+    from vib.isolation import tracking
     from vib.manifest import load_architecture
     from vib.record import write_run
     from vib.simulation import run_summary, simulate
-
-    from vib.isolation import tracking
 
     arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
     if spec.parameters:
@@ -359,7 +358,7 @@ def _guarded(spec: RunSpec, folder: str, run_id: str, timeout: float | None, mem
         return execute_run(spec, folder, run_id)
     from vib.isolation import run_isolated
 
-    return run_isolated(  # type: ignore[no-any-return]
+    return run_isolated(
         execute_run, spec, folder, run_id, timeout=timeout, memory_limit_mb=memory_mb,
         progress_tracker=tracker,
     )
@@ -372,7 +371,7 @@ def _attempt(spec: RunSpec, folder: str, run_id: str, timeout: float | None, mem
         return "ok", _guarded(spec, folder, run_id, timeout, memory_mb, tracker), None
     except VibError as e:
         return "failed", None, str(e)
-    except Exception as e:  # a bug: keep the traceback in the log and the error file
+    except Exception as e:  # noqa: BLE001 - a bug: keep the traceback in the log and the error file
         _log.error("run %s failed with an internal error:\n%s", run_id[:12], traceback.format_exc())
         return "failed", None, f"internal error: {type(e).__name__}: {e}"
 
@@ -417,7 +416,7 @@ class _Progress:
         now = []
         for label, tracker in list(self.running.values())[:3]:
             t = getattr(tracker, "time", math.nan)
-            now.append(f"{label[:28]} t={t:.0f} s" if t == t else f"{label[:28]} starting")
+            now.append(f"{label[:28]} starting" if math.isnan(t) else f"{label[:28]} t={t:.0f} s")
         sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), "
                          f"{_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:90]:<90}")
         sys.stderr.flush()
@@ -530,14 +529,15 @@ def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | None,
     except ImportError as e:
         msg = "--scheduler needs Dask: pip install 'vib[dask]'"
         raise StudyError(msg) from e
+    # distributed's API is untyped: its calls here carry type: ignore[no-untyped-call]
     try:
-        client = Client(scheduler, timeout=30)
+        client = Client(scheduler, timeout=30)  # type: ignore[no-untyped-call]
     except (OSError, TimeoutError) as e:
         msg = f"cannot connect to the Dask scheduler at {scheduler}: {e}"
         raise StudyError(msg) from e
     try:
-        t0: dict[str, float] = {}
-        runs: dict[str, PlannedRun] = {}
+        t0: dict[Hashable, float] = {}  # by Dask key
+        runs: dict[Hashable, PlannedRun] = {}
         futs = []
         for run in todo:
             fut = client.submit(_attempt, run.spec, run.folder, run.run_id, timeout, memory_mb,
@@ -545,15 +545,15 @@ def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | None,
             futs.append(fut)
             runs[fut.key] = run
             t0[fut.key] = _time.perf_counter()
-        for fut in as_completed(futs):
+        for fut in as_completed(futs):  # type: ignore[no-untyped-call]
             run = runs[fut.key]
             try:
                 status, summary, error = fut.result()
-            except Exception as e:  # the worker died (KilledWorker) or the task was lost
+            except Exception as e:  # noqa: BLE001 - worker died (KilledWorker) or task lost
                 status, summary, error = "failed", None, f"Dask worker failed: {type(e).__name__}: {e}"
             finish(run, status, summary, error, _time.perf_counter() - t0[fut.key])
     finally:
-        client.close()
+        client.close()  # type: ignore[no-untyped-call]
 
 
 def _write_state(out: Path, plan: Sequence[PlannedRun], outcomes: Mapping[str, RunOutcome]) -> None:

@@ -394,7 +394,8 @@ class _Parser:
     def parse(self) -> _Node:
         node = self.expression()
         if self.tok.kind != "end":
-            raise self.error(f"unexpected {self.tok.text!r}")
+            msg = f"unexpected {self.tok.text!r}"
+            raise self.error(msg)
         return node
 
     def expression(self) -> _Node:
@@ -424,7 +425,8 @@ class _Parser:
             elif self._starts_operand() and self.tok.spaced:
                 nodes.append(self.power())
             elif self._starts_operand():
-                raise self.error(f"missing operator before {self.tok.text!r}")
+                msg = f"missing operator before {self.tok.text!r}"
+                raise self.error(msg)
             else:
                 break
         if len(nodes) == 1:
@@ -441,7 +443,8 @@ class _Parser:
         if self.tok.text == "^":
             self.i += 1
             if self.tok.kind != "num":
-                raise self.error("expected an integer exponent after '^'")
+                msg = "expected an integer exponent after '^'"
+                raise self.error(msg)
             exponent = self._integer()
         elif self.tok.kind == "num" and not self.tok.spaced:
             exponent = self._integer()
@@ -462,7 +465,8 @@ class _Parser:
 
     def _integer(self) -> int:
         if not re.fullmatch(r"[+-]?\d+", self.tok.text):
-            raise self.error(f"exponent must be an integer, got {self.tok.text!r}")
+            msg = f"exponent must be an integer, got {self.tok.text!r}"
+            raise self.error(msg)
         value = int(self.tok.text)
         self.i += 1
         return value
@@ -473,14 +477,14 @@ class _Parser:
             self.i += 1
             inner = self.expression()
             if self.tok.text != ")":
-                raise self.error("expected ')'")
+                msg = "expected ')'"
+                raise self.error(msg)
             self.i += 1
             return inner
         if tok.kind == "num":
             if tok.text != "1":
-                raise self.error(
-                    f"numeric factor {tok.text!r} is not supported (only '1' may stand alone)"
-                )
+                msg = f"numeric factor {tok.text!r} is not supported (only '1' may stand alone)"
+                raise self.error(msg)
             self.i += 1
             return _Node(_DIMLESS, 1.0, "1", bare=False)
         if tok.kind == "sym":
@@ -495,8 +499,10 @@ class _Parser:
             self.i += 1
             return _Node(entry.exponents, entry.factor, si_text, entry.offset, bare=True)
         if tok.kind == "end":
-            raise self.error("expected a unit symbol")
-        raise self.error(f"expected a unit symbol, got {tok.text!r}")
+            msg = "expected a unit symbol"
+            raise self.error(msg)
+        msg = f"expected a unit symbol, got {tok.text!r}"
+        raise self.error(msg)
 
 
 @lru_cache(maxsize=1024)
@@ -528,8 +534,9 @@ def parse_unit(text: str) -> Unit:
         ``cannot parse unit 'xyz': unknown symbol 'xyz' (did you mean ...?)``, or a syntax
         error with its position.
     """
-    if not isinstance(text, str):
-        msg = f"cannot parse unit {text!r}: expected a string, got {type(text).__name__}"
+    given: object = text  # untyped callers (YAML values) may pass anything
+    if not isinstance(given, str):
+        msg = f"cannot parse unit {given!r}: expected a string, got {type(given).__name__}"
         raise UnitError(msg)
     return _parse(text)[0]
 
