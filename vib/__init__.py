@@ -35,7 +35,7 @@ _EXPORTS = {
     "VibError": "vib.errors",
 }
 
-__all__ = ["__version__", *sorted(_EXPORTS)]
+__all__ = ["__version__", *sorted(_EXPORTS)]  # noqa: PLE0604 - the lazy exports, all str
 
 
 def __getattr__(name: str) -> Any:

@@ -78,9 +78,8 @@ def _format_criteria(summary: dict[str, object]) -> str:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vib.simulation import run_to_folder
-
     from vib.manifest import load_architecture
+    from vib.simulation import run_to_folder
 
     out = args.out or Path("runs") / Path(args.manifest).stem
     arch = load_architecture(args.manifest)

@@ -7,6 +7,7 @@ and exits 2; any other exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -222,7 +223,7 @@ def _who(instance: str | None, fmu: str | None, fallback: str) -> str:
 def _near(time: float | None) -> str:
     if time is None:  # no time information (not a simulation)
         return ""
-    if time != time:  # NaN: the FMUs were being loaded or initialized
+    if math.isnan(time):  # the FMUs were being loaded or initialized
         return " before the first communication point"
     return f" near t={time:.6f} s"
 
@@ -246,7 +247,7 @@ class RunTimeoutError(VibError):
         who = _who(instance, fmu, what)
         if time is None:
             last = ""
-        elif time != time:
+        elif math.isnan(time):
             last = " (before the first communication point)"
         else:
             last = f" (last simulated time t={time:.6f} s)"

@@ -102,7 +102,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
-        os.replace(tmp, path)
+        Path(tmp).replace(path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -128,7 +128,7 @@ def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, f
         msg = f"{out_dir}: exists and is not a folder"
         raise VibError(msg)
     out_dir.mkdir(parents=True, exist_ok=True)
-    arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]
+    arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     meta = {
         b"vib.units": json.dumps(dict(zip(result.columns, result.units, strict=True))).encode(),
         b"vib.loops": json.dumps(list(result.loop_names)).encode(),

@@ -94,7 +94,8 @@ def reference_architecture(name: str | Path) -> Path:
     path = Path(name)
     if path.suffix in (".yaml", ".yml") or path.is_file():
         if not path.is_file():
-            raise VibError(f"{path}: architecture manifest not found")
+            msg = f"{path}: architecture manifest not found"
+            raise VibError(msg)
         return path
     folder = architectures_dir()
     candidate = folder / f"{name}.yaml"
