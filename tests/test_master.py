@@ -356,3 +356,24 @@ def test_nan_inside_a_loop_is_a_non_finite_value_not_a_convergence_failure(tmp_p
                        units={"p1": "W", "p2": "W"})
     with pytest.raises(NonFiniteValueError, match=r"at t=0.500000 s: non-finite value\(s\): .*l2.I = nan"):
         run(tmp_path, text, {"gen": GEN, "l1": LOAD, "l2": sick}, prof)
+
+
+def test_profile_inputs_evaluate_each_channel_once() -> None:
+    from vib.graph import ProfileBinding
+    from vib.master import profile_inputs
+
+    calls: list[tuple[str, int]] = []
+
+    class Counting(FakeProfile):
+        def evaluate(self, channel, times, derivative=0):
+            calls.append((channel, derivative))
+            return super().evaluate(channel, times, derivative)
+
+    prof = Counting({"m": (np.sin, np.cos, None)})
+    bindings = [ProfileBinding(0, "m", 0, 1.0, 0.0), ProfileBinding(1, "m", 0, 2.0, 1.0), ProfileBinding(2, "m", 1, 1.0, 0.0)]
+    t = np.linspace(0.0, 1.0, 5)
+    out = profile_inputs(prof, bindings, t, np.array([1.0, 2.0, 1.0]), np.array([0.0, 1.0, 0.0]))
+    # a channel bound to two inputs is evaluated once and scaled per binding
+    assert calls == [("m", 0), ("m", 1)]
+    np.testing.assert_array_equal(out[:, 1], 2.0 * np.sin(t) + 1.0)
+    np.testing.assert_array_equal(out[:, 2], np.cos(t))

@@ -76,6 +76,7 @@ from vib.master import (
     _check_finite,
     _FMUFactory,
     _Runner,
+    profile_inputs,
     simulate_wired,
 )
 from vib.record import RunResult
@@ -722,13 +723,9 @@ def _run(
 
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks
-        k1 = min(k0 + CHUNK, n + 1)
-        times = grid.times(k0, k1)
-        out = np.empty((k1 - k0, len(bindings)))
         assert profile is not None
-        for j, b in enumerate(bindings):
-            out[:, j] = profile.evaluate(b.channel, times, b.derivative)
-        return np.ascontiguousarray(out * bind_a + bind_b)
+        times = grid.times(k0, min(k0 + CHUNK, n + 1))
+        return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
 
     def call(k_begin: int, k_end: int, chunk: FloatArray | None, k0: int, flags: int) -> None:
         code = kernel.run(ctypes.byref(s), k_begin, k_end, _ptr(chunk), k0, flags)

@@ -38,7 +38,7 @@ from vib.errors import (
     ProfileError,
 )
 from vib.fmu import Component, FMUComponent
-from vib.graph import ComponentPlan, Exchange, Loop, NodeSum, Transfer, WiredSystem
+from vib.graph import ComponentPlan, Exchange, Loop, NodeSum, ProfileBinding, Transfer, WiredSystem
 from vib.record import RunResult
 
 __all__ = ["ComponentFactory", "Grid", "make_grid", "simulate_wired"]
@@ -129,6 +129,31 @@ def make_grid(
             )
             raise ProfileError(msg, path=getattr(profile, "path", None))
     return Grid(float(t0), float(te), float(h), int(n))
+
+
+def profile_inputs(
+    profile: ProfileLike,
+    bindings: Sequence[ProfileBinding],
+    times: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+) -> FloatArray:
+    """Profile inputs at ``times``: one column per binding, ``a * value + b``.
+
+    Each (channel, derivative) is evaluated once however many inputs it drives (a channel
+    bound to both engines, a hinge moment to two servos), then scaled per binding.
+    """
+    out = np.empty((len(times), len(bindings)))
+    done: dict[tuple[str, int], int] = {}
+    for j, binding in enumerate(bindings):
+        key = (binding.channel, binding.derivative)
+        if key in done:
+            out[:, j] = out[:, done[key]]
+        else:
+            out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
+            done[key] = j
+    result: FloatArray = out * a + b
+    return result
 
 
 class _FMUFactory:
@@ -413,13 +438,8 @@ def simulate_wired(
         runner.prepare(ports)
 
         def profile_chunk(k0: int) -> FloatArray:
-            k1 = min(k0 + CHUNK, n + 1)
-            times = grid.times(k0, k1)
-            out = np.empty((k1 - k0, len(bindings)))
             assert profile is not None
-            for j, b in enumerate(bindings):
-                out[:, j] = profile.evaluate(b.channel, times, b.derivative)
-            return out * bind_a + bind_b
+            return profile_inputs(profile, bindings, grid.times(k0, min(k0 + CHUNK, n + 1)), bind_a, bind_b)
 
         def node_residuals() -> FloatArray:
             v = runner.values
