@@ -112,7 +112,7 @@ def test_run_writes_results_and_balances_power(tmp_path, build_dir, capsys, fmi:
     # never overwrite without --force; the existing results stay as they were
     before = (run_dir / "summary.json").read_bytes()
     assert main(["run", str(manifest), "--out", str(run_dir)]) == 2
-    assert "already holds a run; use --force to overwrite it" in capsys.readouterr().err
+    assert "run: already holds a run (timeseries.parquet); use --force to overwrite it" in capsys.readouterr().err
     assert (run_dir / "summary.json").read_bytes() == before
     assert main(["run", str(manifest), "--out", str(run_dir), "--force"]) == 0
 

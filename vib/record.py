@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 
     from vib.manifest import Architecture
 
-__all__ = ["RunResult", "SavedRun", "atomic_write_bytes", "read_run", "write_run"]
+__all__ = ["RunResult", "SavedRun", "atomic_write_bytes", "check_run_folder", "read_run", "write_run"]
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -108,6 +108,23 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
         raise
 
 
+def check_run_folder(out_dir: Path, *, force: bool) -> None:
+    """Refuse a folder that already holds a run (unless ``force``) or is not a folder.
+
+    Raises
+    ------
+    VibError
+        Naming the folder and the file found.
+    """
+    existing = [p for p in (out_dir / "timeseries.parquet", out_dir / "summary.json") if p.exists()]
+    if existing and not force:
+        msg = f"{out_dir}: already holds a run ({existing[0].name}); use --force to overwrite it"
+        raise VibError(msg)
+    if out_dir.exists() and not out_dir.is_dir():
+        msg = f"{out_dir}: exists and is not a folder"
+        raise VibError(msg)
+
+
 def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, force: bool = False) -> Path:
     """Write ``timeseries.parquet`` and ``summary.json`` into ``out_dir``.
 
@@ -120,13 +137,7 @@ def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, f
     import pyarrow.parquet as pq
 
     out_dir = Path(out_dir)
-    existing = [p for p in (out_dir / "timeseries.parquet", out_dir / "summary.json") if p.exists()]
-    if existing and not force:
-        msg = f"{out_dir}: already holds a run ({existing[0].name}); use --force to overwrite it"
-        raise VibError(msg)
-    if out_dir.exists() and not out_dir.is_dir():
-        msg = f"{out_dir}: exists and is not a folder"
-        raise VibError(msg)
+    check_run_folder(out_dir, force=force)
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     meta = {

@@ -24,7 +24,7 @@ from vib.graph import WiredSystem, wire
 from vib.manifest import Architecture, load_architecture
 from vib.master import ComponentFactory, Grid, make_grid, simulate_wired
 from vib.profile import Profile, load_profile
-from vib.record import RunResult, SavedRun, write_run
+from vib.record import RunResult, SavedRun, check_run_folder, write_run
 
 __all__ = [
     "load_architecture",
@@ -276,18 +276,9 @@ def run_to_folder(
 ) -> tuple[RunResult, dict[str, Any]]:
     """Simulate and write ``timeseries.parquet`` + ``summary.json`` (``vib run``)."""
     out = Path(out_dir)
-    if not force and ((out / "summary.json").exists() or (out / "timeseries.parquet").exists()):
-        # refuse before spending the simulation time
-        write_run_guard(out)
+    check_run_folder(out, force=force)  # refuse before spending the simulation time
     result = simulate(manifest, profile, **kwargs)
     summary = run_summary(result)
     write_run(result, out, summary, force=force)
     return result, summary
 
-
-def write_run_guard(out: Path) -> None:
-    """Raise the 'already holds a run' error of :func:`write_run`."""
-    from vib.errors import VibError
-
-    msg = f"{out}: already holds a run; use --force to overwrite it"
-    raise VibError(msg)
