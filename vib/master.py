@@ -208,33 +208,52 @@ class _Runner:
     # -- ops ------------------------------------------------------------------------
 
     def run_ops(self, ops: Sequence[Any]) -> None:
+        # gathers go into buffers made once in prepare(): no array is allocated per op
         values = self.values
         tracker = self.tracker
+        bufs = self._bufs
         for op in ops:
             if isinstance(op, Exchange):
                 if tracker is not None:
                     tracker.instance = op.component
                 port = self.ports[id(op)]
+                set_buf, get_buf = bufs[id(op)]
                 if len(op.set_slots):
-                    port.set(values[op.set_slots])
+                    np.take(values, op.set_slots, out=set_buf)
+                    port.set(set_buf)
                 if len(op.get_slots):
-                    buf = self._bufs[id(op)]
-                    port.get(buf)
-                    values[op.get_slots] = buf
+                    port.get(get_buf)
+                    values[op.get_slots] = get_buf
             elif isinstance(op, Transfer):
-                values[op.dst] = op.a * values[op.src] + op.b
+                # values[dst] = a * values[src] + b, in the same order of operations
+                tmp = bufs[id(op)][0]
+                np.take(values, op.src, out=tmp)
+                np.multiply(op.a, tmp, out=tmp)
+                np.add(tmp, op.b, out=tmp)
+                values[op.dst] = tmp
             elif isinstance(op, NodeSum):
-                values[op.dst] = float(op.coef @ values[op.src])
+                tmp = bufs[id(op)][0]
+                np.take(values, op.src, out=tmp)
+                values[op.dst] = float(op.coef @ tmp)
             else:
                 self.solve_loop(self.loop_states[self.w.loops.index(op)])
 
-    _bufs: dict[int, FloatArray]
+    _bufs: dict[int, tuple[FloatArray, FloatArray]]
 
     def prepare(self, exchanges: Mapping[int, Any]) -> None:
         self.ports = dict(exchanges)
         self._bufs = {}
-        for op in _all_exchanges(self.w):
-            self._bufs[id(op)] = np.zeros(len(op.get_slots))
+        ops: list[Any] = [*self.w.schedule, *self.w.late]
+        for lp in self.w.loops:
+            ops += lp.body
+        empty = np.empty(0)
+        for op in ops:
+            if isinstance(op, Exchange):
+                self._bufs[id(op)] = (np.empty(len(op.set_slots)), np.zeros(len(op.get_slots)))
+            elif isinstance(op, Transfer):
+                self._bufs[id(op)] = (np.empty(len(op.dst)), empty)
+            elif isinstance(op, NodeSum):
+                self._bufs[id(op)] = (np.empty(len(op.src)), empty)
 
     # -- loops ----------------------------------------------------------------------
 
