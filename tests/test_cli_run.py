@@ -145,3 +145,16 @@ def test_validate_reports_problems_with_exit_2(tmp_path, build_dir, capsys) -> N
 def test_criteria_on_a_folder_that_is_not_a_run(tmp_path, capsys) -> None:
     assert main(["criteria", str(tmp_path)]) == 2
     assert "not a run folder: timeseries.parquet is missing" in capsys.readouterr().err
+
+
+def test_run_folder_keeps_per_step_loop_statistics(tmp_path, build_dir) -> None:
+    from vib.simulation import run_to_folder
+
+    result, _summary = run_to_folder(write_case(tmp_path, 2), tmp_path / "run")
+    saved = read_run(tmp_path / "run")
+    assert saved.loops is not None
+    name = result.loop_names[0]
+    np.testing.assert_array_equal(saved.loops[f"{name}.iterations"].to_numpy(), result.loop_iterations[:, 0])
+    np.testing.assert_array_equal(saved.loops[f"{name}.residual"].to_numpy(), result.loop_residuals[:, 0])
+    np.testing.assert_array_equal(saved.loops["bus.residual"].to_numpy(), result.node_residuals[:, 0])
+    np.testing.assert_array_equal(saved.loops.index.to_numpy(), result.time)

@@ -2,7 +2,9 @@
 
 A run folder holds ``timeseries.parquet`` (index ``time`` [s], one column per
 ``instance.variable`` or node, SI units as declared by the FMUs; the units are stored in the
-Parquet schema metadata) and ``summary.json`` (criteria, fuel, loop statistics, provenance).
+Parquet schema metadata), ``loops.parquet`` (per recorded point: ``<loop>.iterations`` and
+``<loop>.residual`` of every algebraic loop, ``<node>.residual`` of every node) and
+``summary.json`` (criteria, fuel, loop statistics, provenance).
 Files are written to a temporary name in the same folder and renamed into place; an
 existing run folder is never overwritten without ``force``.
 """
@@ -93,6 +95,7 @@ class SavedRun:
     frame: pd.DataFrame
     units: Mapping[str, str]
     summary: Mapping[str, Any]
+    loops: pd.DataFrame | None = None  # loops.parquet: per point iterations and residuals
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -148,6 +151,18 @@ def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, f
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd")
     atomic_write_bytes(out_dir / "timeseries.parquet", sink.getvalue().to_pybytes())
+    # per recorded point: Newton iterations and residual of every loop, node residuals
+    names = ["time"]
+    stats = [pa.array(result.time)]
+    for j, loop in enumerate(result.loop_names):
+        names += [f"{loop}.iterations", f"{loop}.residual"]
+        stats += [pa.array(result.loop_iterations[:, j]), pa.array(result.loop_residuals[:, j])]
+    for j, node in enumerate(result.node_names):
+        names.append(f"{node}.residual")
+        stats.append(pa.array(result.node_residuals[:, j]))
+    sink = pa.BufferOutputStream()
+    pq.write_table(pa.Table.from_arrays(stats, names=names), sink, compression="zstd")
+    atomic_write_bytes(out_dir / "loops.parquet", sink.getvalue().to_pybytes())
     text = json.dumps(summary, indent=2, sort_keys=False, default=_json_default) + "\n"
     atomic_write_bytes(out_dir / "summary.json", text.encode())
     return out_dir
@@ -193,4 +208,12 @@ def read_run(path: str | Path) -> SavedRun:
     meta = table.schema.metadata or {}
     units = json.loads(meta.get(b"vib.units", b"{}"))
     frame = table.to_pandas().set_index("time")
-    return SavedRun(path, frame, units, summary)
+    loops = None
+    lp = path / "loops.parquet"
+    if lp.is_file():  # absent in folders written before it existed
+        try:
+            loops = pq.read_table(lp).to_pandas().set_index("time")
+        except (OSError, pa.ArrowException) as e:
+            msg = f"{lp}: cannot read: {e}"
+            raise VibError(msg) from e
+    return SavedRun(path, frame, units, summary, loops)
