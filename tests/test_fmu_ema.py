@@ -16,7 +16,7 @@ import csv
 from pathlib import Path
 
 import pytest
-from fmu_harness import Harness
+from fmu_harness import Harness, instantiate
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -313,8 +313,7 @@ def test_invalid_parameters_are_refused(
     built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message) as info:
-        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
-            pass
+        instantiate(built_fmus[NAME, version], {parameter: value})
     assert info.value.fmi_function == ("fmi2SetReal" if version == 2 else "fmi3SetFloat64")
 
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 import pytest
-from fmu_harness import Harness
+from fmu_harness import Harness, instantiate
 from scipy import signal
 
 from vib.errors import FMUCallError
@@ -415,8 +415,7 @@ def test_invalid_parameters_are_refused(
     built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
-        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
-            pass
+        instantiate(built_fmus[NAME, version], {parameter: value})
 
 
 @VERSIONS

@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 
 import pytest
-from fmu_harness import Harness
+from fmu_harness import Harness, instantiate
 
 from vib.errors import FMUCallError
 from vib.fmu_build import source_root
@@ -215,8 +215,7 @@ def test_invalid_parameters_are_refused(
     built_fmus: FMUs, version: int, parameter: str, value: float, message: str
 ) -> None:
     with pytest.raises(FMUCallError, match=message):
-        with Harness(built_fmus[NAME, version], parameters={parameter: value}):
-            pass
+        instantiate(built_fmus[NAME, version], {parameter: value})
 
 
 @VERSIONS
