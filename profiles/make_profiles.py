@@ -398,6 +398,10 @@ class Mission:
     description: str
     data_file: str
     extra: dict[str, float] = field(default_factory=dict)
+    # profile families (vib/uncertainty.py): a derived mission keeps its base's noise seed
+    # and may switch the icing periods off
+    seed: int | None = None
+    icing: bool = True
 
 
 SHORT_HAUL = Mission(
@@ -460,7 +464,8 @@ def _first_crossing(t: Array, alt_ft: Array, level: float, t0: float, t1: float,
 
 def make_mission(mission: Mission, out: Path) -> list[Path]:
     """Generate a mission's Parquet data file and sidecar."""
-    rng = np.random.default_rng(SEEDS[mission.name])
+    seed = SEEDS[mission.name] if mission.seed is None else mission.seed
+    rng = np.random.default_rng(seed)
     phases = _phase_bounds(mission)
     ph = {name: (s, e) for name, s, e in phases}
     stop = phases[-1][2]
@@ -766,6 +771,8 @@ def make_mission(mission: Mission, out: Path) -> list[Path]:
     a = _first_crossing(t, altitude, 16000.0, de_s, de_e, up=False)
     b = _first_crossing(t, altitude, 6000.0, de_s, de_e, up=False)
     ice_on |= (t >= a) & (t < b)
+    if not mission.icing:
+        ice_on[:] = False
     wai = 2.0 * WAI_PER_WING * ice_on
     wips = WIPS_POWER * ice_on
 
@@ -875,7 +882,7 @@ def make_mission(mission: Mission, out: Path) -> list[Path]:
     write_sidecar(
         side,
         mission.name,
-        mission.description + f" numpy seed {SEEDS[mission.name]}.",
+        mission.description + f" numpy seed {seed}.",
         data.name,
         phases,
         [m for m, _ in columns],
