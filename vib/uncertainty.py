@@ -477,6 +477,8 @@ def plan_uncertainty(
     # per architecture: the (input column, parameter key, FMU type) it sets
     setters: list[list[tuple[int, str, str]]] = []
     applied: dict[str, dict[str, list[str]]] = {}
+    has = {(name, param) for arch, infos, name, _stem in loaded for u in design.inputs for _q, param in u.targets
+           if _parameter_type(arch, infos, param)[0] is None}
     for arch, infos, name, stem in loaded:
         mine: list[tuple[int, str, str]] = []
         for j, u in enumerate(design.inputs):
@@ -490,7 +492,11 @@ def plan_uncertainty(
                 if problem is None:
                     problem = _range_problem(u.dist, var)
                 if problem is not None:
-                    extra = "" if qual is not None else f" (qualify it, e.g. --vary OTHER_ARCH:{param}=..., to vary it in other architectures only)"
+                    where = [n for n in names if (n, param) in has]
+                    extra = ""
+                    if qual is None and where and var is None:
+                        extra = (f" (it is a parameter of {', '.join(where)}: qualify it, --vary {where[0]}:{param}=..., "
+                                 "to vary it there only)")
                     problems.append(f"--vary {u.name}: {problem}{extra}")
                     continue
                 mine.append((j, param, var.type))
@@ -661,13 +667,16 @@ def sobol_indices(
 
     def estimate(a: Array, b: Array, ab: Array) -> tuple[Array, Array, Array]:
         var = np.var(np.concatenate([a, b], axis=-1), axis=-1)
-        s1 = np.mean(b[..., None, :] * (ab - a[..., None, :]), axis=-1) / var[..., None]
-        st = 0.5 * np.mean((a[..., None, :] - ab) ** 2, axis=-1) / var[..., None]
+        # a resample (or an output) without variance gives NaN: left out of the intervals
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s1 = np.mean(b[..., None, :] * (ab - a[..., None, :]), axis=-1) / var[..., None]
+            st = 0.5 * np.mean((a[..., None, :] - ab) ** 2, axis=-1) / var[..., None]
         return var, s1, st
 
     var, s1, st = estimate(f_a, f_b, f_ab)
     out: dict[str, Any] = {"n": n, "variance": float(var), "confidence": confidence, "bootstrap": bootstrap}
-    if not var > 0.0:
+    scale = float(np.max(np.abs(np.concatenate([f_a, f_b])), initial=0.0))
+    if not var > (1e-12 * scale) ** 2:  # constant up to rounding (e.g. a declared mass)
         return out | {"S1": None, "ST": None, "S1_ci": None, "ST_ci": None}
     rng = np.random.default_rng(seed)
     boot_s1, boot_st = [], []
@@ -681,7 +690,7 @@ def sobol_indices(
     tail = 100.0 * (1.0 - confidence) / 2.0
 
     def ci(samples: list[Array]) -> list[list[float]]:
-        lo, hi = np.percentile(np.concatenate(samples, axis=0), [tail, 100.0 - tail], axis=0)
+        lo, hi = np.nanpercentile(np.concatenate(samples, axis=0), [tail, 100.0 - tail], axis=0)
         return [[float(a), float(b)] for a, b in zip(lo, hi, strict=True)]
 
     return out | {"S1": [float(v) for v in s1], "ST": [float(v) for v in st], "S1_ci": ci(boot_s1), "ST_ci": ci(boot_st)}
