@@ -82,11 +82,12 @@ def test_distribution_spellings() -> None:
         (["gen.P_0=normal(1,0)"], r"the standard deviation must be a positive finite number \(got 0\)"),
         (["gen.P_0=normal(1,1,2,3)"], r"the mean 1 must lie within the truncation \[2, 3\]"),
         (["gen.P_0=lots"], r"cannot read the distribution 'lots'; expected lo:hi \(uniform\), normal\(mean,sd\)"),
-        (["gen.P_0"], r"--vary gen.P_0: expected \[ARCH:\]component.parameter=DIST"),
+        (["gen.P_0"], r"--vary gen.P_0: expected \[NAME=\]\[ARCH:\]component.parameter=DIST"),
+        (["a b=gen.P_0=1:2"], r"the input name 'a b' must be a word"),
         (["P_0=1:2"], r"'P_0' is not component.parameter"),
         (["gen.P_0=1:2", "gen.P_0=3:4"], r"gen.P_0 is already varied by --vary gen.P_0=1:2"),
     ],
-    ids=["reversed", "empty", "sd0", "mean-outside", "spelling", "no-dist", "no-component", "twice"],
+    ids=["reversed", "empty", "sd0", "mean-outside", "spelling", "no-dist", "bad-name", "no-component", "twice"],
 )
 def test_bad_vary_items(items, message) -> None:
     with pytest.raises(StudyError, match=message):
@@ -96,6 +97,11 @@ def test_bad_vary_items(items, message) -> None:
 def test_one_input_can_set_several_parameters() -> None:
     (u,) = parse_vary(["lossy:gen.P_0,lean:gen.P_0,eng.tsfc=1:2"])
     assert u.targets == (("lossy", "gen.P_0"), ("lean", "gen.P_0"), (None, "eng.tsfc"))
+    assert u.name == "lossy:gen.P_0,lean:gen.P_0,eng.tsfc"
+    named, nested = parse_vary(["losses=lossy:gen.P_0,lean:gen.P_0=1:2", "generation/gen_1.k_loss=normal(1,0.1)"])
+    assert named.name == "losses"
+    assert named.targets == (("lossy", "gen.P_0"), ("lean", "gen.P_0"))
+    assert nested.targets == ((None, "generation/gen_1.k_loss"),)  # a component inside a system
 
 
 # --- estimators --------------------------------------------------------------------------

@@ -346,14 +346,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         from vib.record import check_writable_folder
 
         check_writable_folder(out, "study folder")  # before planning and simulating
-    if args.profile_family is not None:  # generated missions, cached in OUT/profiles (vib/uncertainty.py)
-        from vib.uncertainty import family_profiles
-
-        args.profile = [*(args.profile or ()), *family_profiles(args.profile_family, out)]
     if args.sample is not None or args.vary or args.sensitivity:
         from vib import uncertainty  # docs/uncertainty.md
 
         return uncertainty.command(args)
+    if args.profile_family is not None:  # generated missions, cached in OUT/profiles (vib/uncertainty.py)
+        from vib.uncertainty import family_profiles
+
+        args.profile = [*(args.profile or ()), *family_profiles(args.profile_family, out)]
     plan = plan_study(args.manifests, out, profiles=args.profile or (), sets=args.set or (), space=args.space,
                       max_runs=args.max_runs)  # fmt: skip
     if args.dry_run:

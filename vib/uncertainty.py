@@ -43,7 +43,7 @@ import json
 import math
 import re
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import ModuleType
@@ -142,7 +142,7 @@ class UncertainInput:
 _NUMBER = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
 _NORMAL = re.compile(rf"normal\(\s*({_NUMBER})\s*,\s*({_NUMBER})\s*(?:,\s*({_NUMBER})\s*,\s*({_NUMBER})\s*)?\)$")
 _UNIFORM = re.compile(rf"({_NUMBER})\s*:\s*({_NUMBER})$")
-_TARGET = re.compile(r"(?:([A-Za-z0-9_.\-]+):)?([A-Za-z_]\w*\.[^\s,=:]+)$")
+_TARGET = re.compile(r"(?:([A-Za-z0-9_.\-]+):)?([A-Za-z_][\w/]*\.[^\s,=:]+)$")
 
 
 def parse_distribution(text: str, where: str) -> Distribution:
@@ -184,22 +184,36 @@ def parse_distribution(text: str, where: str) -> Distribution:
 
 
 def parse_vary(items: Sequence[str]) -> list[UncertainInput]:
-    """``--vary [ARCH:]comp.param[,...]=DIST`` items -> uncertain inputs (in the given order).
+    """``--vary [NAME=][ARCH:]comp.param[,...]=DIST`` items -> uncertain inputs (in order).
+
+    The input is called NAME when given, else by its keys.
 
     Raises
     ------
     StudyError
         One line per bad item: no ``=``, a key that is not ``comp.param``, a bad
-        distribution, a parameter varied twice.
+        distribution, a parameter varied twice, a bad or repeated name.
     """
     problems: list[str] = []
     inputs: list[UncertainInput] = []
     seen: dict[tuple[str | None, str], str] = {}
     for item in items:
-        key, sep, dist_text = item.partition("=")
         where = f"--vary {item}"
+        label = None
+        if item.count("=") == 2:
+            label, _, rest = item.partition("=")
+            if not re.fullmatch(r"[A-Za-z_][\w\-]*", label.strip()):
+                problems.append(f"{where}: the input name {label.strip()!r} must be a word (letters, digits, _ and -)")
+                continue
+            label = label.strip()
+            if any(u.name == label for u in inputs):
+                problems.append(f"{where}: there is already an input named {label!r}")
+                continue
+        else:
+            rest = item
+        key, sep, dist_text = rest.partition("=")
         if not sep or not key.strip() or not dist_text.strip():
-            problems.append(f"{where}: expected [ARCH:]component.parameter=DIST (DIST: lo:hi, normal(mean,sd) "
+            problems.append(f"{where}: expected [NAME=][ARCH:]component.parameter=DIST (DIST: lo:hi, normal(mean,sd) "
                             "or normal(mean,sd,lo,hi))")
             continue
         targets: list[tuple[str | None, str]] = []
@@ -220,7 +234,7 @@ def parse_vary(items: Sequence[str]) -> list[UncertainInput]:
             problems.append(str(e))
             continue
         if targets and len(targets) == len(key.split(",")):
-            inputs.append(UncertainInput(key.strip(), tuple(targets), dist))
+            inputs.append(UncertainInput(label or key.strip(), tuple(targets), dist))
     if problems:
         raise StudyError("\n".join(problems))
     return inputs
@@ -431,7 +445,7 @@ def plan_uncertainty(
     out_dir: str | Path,
     design: Design,
     *,
-    profiles: Sequence[str | Path] = (),
+    profiles: Sequence[str | Path] | Callable[[], Sequence[str | Path]] = (),
     space: str | Path | None = None,
     fixed: Sequence[tuple[str, Scalar]] = (),
     max_runs: int = 10_000,
@@ -454,11 +468,11 @@ def plan_uncertainty(
 
     out = Path(out_dir)
     bases = _bases(manifests, space)
-    profile_list: list[str | None] = [str(p) for p in profiles] or [None]
-    total = len(bases) * len(profile_list) * len(design.roles)
+    n_profiles = 1 if callable(profiles) else max(len(profiles), 1)  # a family: counted once made
+    total = len(bases) * n_profiles * len(design.roles)
     if total > max_runs:
-        msg = (f"the uncertainty study would have {total} runs ({len(bases)} architecture(s) x "
-               f"{len(profile_list)} profile(s) x {len(design.roles)} samples), more than the limit of "
+        msg = (f"the uncertainty study would have at least {total} runs ({len(bases)} architecture(s) x "
+               f"{n_profiles} profile(s) x {len(design.roles)} samples), more than the limit of "
                f"{max_runs}; lower --sample, or raise the limit with --max-runs")
         raise StudyError(msg)
     fixed_keys = {k for k, _ in fixed}
@@ -504,6 +518,14 @@ def plan_uncertainty(
         setters.append(mine)
     if problems:
         raise StudyError("cannot plan the uncertainty study:\n  " + "\n  ".join(problems))
+    # profiles last: a family is generated only once the inputs are known to be good
+    profile_list: list[str | None] = [str(p) for p in (profiles() if callable(profiles) else profiles)] or [None]
+    total = len(bases) * len(profile_list) * len(design.roles)
+    if total > max_runs:
+        msg = (f"the uncertainty study would have {total} runs ({len(bases)} architecture(s) x "
+               f"{len(profile_list)} profile(s) x {len(design.roles)} samples), more than the limit of "
+               f"{max_runs}; lower --sample, or raise the limit with --max-runs")
+        raise StudyError(msg)
 
     runs: list[PlannedRun] = []
     by_id: dict[str, PlannedRun] = {}
@@ -1014,8 +1036,14 @@ def prepare(args: argparse.Namespace) -> UncertaintyPlan:
     inputs = parse_vary(args.vary or [])
     check_sample_size(args.sample, method)
     design = draw(inputs, args.sample, args.seed, method)
-    return plan_uncertainty(args.manifests, args.out, design, profiles=args.profile or (), space=args.space,
-                            fixed=_fixed_sets(args.set or []), max_runs=args.max_runs)
+    fixed = _fixed_sets(args.set or [])
+
+    def profiles() -> list[str | Path]:
+        family = family_profiles(args.profile_family, args.out) if args.profile_family is not None else []
+        return [*(args.profile or ()), *family]
+
+    return plan_uncertainty(args.manifests, args.out, design, profiles=profiles, space=args.space, fixed=fixed,
+                            max_runs=args.max_runs)
 
 
 def command(args: argparse.Namespace) -> int:

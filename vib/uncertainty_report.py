@@ -82,7 +82,7 @@ def html_section(out_dir: Path, fig_dir: Path, *, href_prefix: str = "") -> str:
         if fuel:
             name = "uncertainty_sobol.png"
             _save(_figure_sobol(fuel), fig_dir / name)
-            conf = int(round(100 * fuel[0]["confidence"]))
+            conf = round(100 * fuel[0]["confidence"])
             parts.append(_img(href_prefix + name, f"Sobol indices of the fuel Δ (Saltelli 2010 S1, Jansen ST) with "
                                                    f"{conf} % bootstrap intervals"))
             parts.append(_sobol_html(fuel))
@@ -220,8 +220,8 @@ def _stats_html(doc: Mapping[str, Any]) -> str:
 
 def _ranking_html(doc: Mapping[str, Any]) -> str:
     parts = ["<h3>Ranking by fuel Δ</h3>",
-             "<p>Reference: the architectures sorted by their median fuel Δ; a scenario (profile and "
-             "parameter set) changes the ranking when its own order differs from the reference.</p>"]
+             ("<p>Reference: the architectures sorted by their median fuel Δ; a scenario (profile and "
+             "parameter set) changes the ranking when its own order differs from the reference.</p>")]
     rows = []
     for group, r in doc["ranking"].items():
         if r["change_frequency"] is None:
