@@ -408,8 +408,8 @@ def test_a_generated_family_profile_is_cached_and_varies_what_it_says(tmp_path) 
     from vib.uncertainty import family_profiles
 
     family = tmp_path / "fam.yaml"
-    family.write_text("name: fam\nmembers:\n  - {cruise_min: 8, cruise_fl: 330, icing: false}\n")
-    (path,) = family_profiles(family, tmp_path / "out")
+    family.write_text("name: fam\nmembers:\n  - {cruise_min: 8, cruise_fl: 330, icing: false}\n  - {stage_nm: 500}\n")
+    path, nominal = family_profiles(family, tmp_path / "out")
     profile = load_profile(path)
     phases = {p.name: p for p in profile.phases}
     assert phases["cruise"].end - phases["cruise"].start == 8 * 60.0
@@ -419,6 +419,9 @@ def test_a_generated_family_profile_is_cached_and_varies_what_it_says(tmp_path) 
     assert table["altitude"].max() == pytest.approx(33000.0, abs=1.0)
     assert (table["wips_power"] == 0).all()
     assert (table["wai_bleed"] == 0).all()
+    # the base mission's own parameters give the committed short_haul data, sample for sample
+    committed = pd.read_parquet(Path(__file__).resolve().parents[1] / "profiles" / "short_haul.parquet")
+    pd.testing.assert_frame_equal(pd.read_parquet(nominal.with_suffix(".parquet")), committed, check_exact=True)
     stamp = path.stat().st_mtime_ns
-    assert family_profiles(family, tmp_path / "out") == [path]
+    assert family_profiles(family, tmp_path / "out") == [path, nominal]
     assert path.stat().st_mtime_ns == stamp

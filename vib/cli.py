@@ -498,7 +498,7 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
     u = p.add_argument_group("uncertainty (docs/uncertainty.md)")
     u.add_argument("--sample", type=_samples, default=None, metavar="N",
                    help="draw N parameter sets of the --vary inputs (Saltelli: N base rows)")
-    u.add_argument("--vary", action="append", metavar="[ARCH:]COMP.PARAM=DIST",
+    u.add_argument("--vary", action="append", metavar="[NAME=][ARCH:]COMP.PARAM=DIST",
                    help="uncertain input; DIST lo:hi, normal(mean,sd) or normal(mean,sd,lo,hi) (repeatable)")
     u.add_argument("--seed", type=int, default=0, help="seed of the sampling design (default 0)")
     u.add_argument("--method", choices=("lhs", "sobol", "saltelli"), default="lhs",
