@@ -856,8 +856,15 @@ def _make_profiles_module(path: Path) -> ModuleType:
         msg = f"{path}: cannot be imported as a Python module"
         raise StudyError(msg)
     module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("make_profiles", module)  # dataclasses look their module up
-    spec.loader.exec_module(module)
+    previous = sys.modules.get("make_profiles")
+    sys.modules["make_profiles"] = module  # dataclasses look their module up while it executes
+    try:
+        spec.loader.exec_module(module)
+    finally:
+        if previous is not None:
+            sys.modules["make_profiles"] = previous
+        else:
+            del sys.modules["make_profiles"]
     return module
 
 
