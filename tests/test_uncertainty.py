@@ -341,6 +341,42 @@ def test_a_parameter_of_some_architectures_only_must_be_qualified(tmp_path, buil
     assert "8 runs (2 architecture(s) x 1 profile(s) x 4 samples)" in out
 
 
+def test_fixed_sets_and_samples_reach_the_run_specs(tmp_path, built_fmus, monkeypatch) -> None:
+    from vib.uncertainty import plan_uncertainty
+
+    monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+    manifests, profiles = write_study(tmp_path)
+    design = draw(parse_vary(["loss=gen.P_0=1000:2000"]), 3, 1, "lhs")
+    plan = plan_uncertainty(manifests[:1], tmp_path / "out", design, profiles=profiles, fixed=[("gen.V_ref", 200.0)])
+    assert plan.profiles == ["calm", "busy"]
+    assert [(c.profile, c.sample) for c in plan.cells] == [("calm", 0), ("calm", 1), ("calm", 2), ("busy", 0),
+                                                           ("busy", 1), ("busy", 2)]
+    assert len({r.run_id for r in plan.runs}) == len(plan.runs) == 6
+    for run, cell in zip(plan.runs, plan.cells, strict=True):
+        assert run.run_id == cell.run_id
+        assert run.spec.parameters == (("gen.V_ref", 200.0), ("gen.P_0", float(design.points[cell.sample, 0])))
+
+
+def test_failed_runs_are_counted_and_left_out_of_the_statistics(tmp_path, built_fmus, monkeypatch, capsys) -> None:
+    monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+    manifests, _profiles = write_study(tmp_path)
+    out = tmp_path / "out"
+    # omega_min above the spool speed (14460 rpm = 1514.2 rad/s): the generator returns Error
+    argv = ["compare", str(manifests[1]), "--sample", "4", "--vary", "gen.omega_min=100:3000", "--seed", "5",
+            "--out", str(out), "--workers", "2", "--quiet"]
+    assert main(argv) == 1
+    assert "vib compare: run lean x calm failed:" in capsys.readouterr().err
+    doc = json.loads((out / "uncertainty.json").read_text())
+    omega = 14460 * 2 * math.pi / 60
+    ok = [s["values"]["gen.omega_min"] < omega for s in doc["design"]["samples"]]
+    assert 0 < sum(ok) < 4  # LHS: 2 strata below the speed, 2 above
+    assert [c["status"] == "ok" for c in doc["cells"]] == ok
+    assert doc["failed_cells"] == 4 - sum(ok)
+    (fuel,) = [s for s in doc["statistics"] if s["criterion"] == "fuel_delta_kg"]
+    assert fuel["n"] == sum(ok)
+    assert doc["ranking"]["calm"]["scenarios"] == sum(ok)
+
+
 # --- profile families ------------------------------------------------------------------
 
 
