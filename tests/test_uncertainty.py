@@ -303,9 +303,11 @@ def test_saltelli_study_on_the_pool_and_a_dask_cluster(tmp_path, built_fmus, mon
         (["--sample", "4", "--vary", "gen.V_bus=1:2"], r"'V_bus' of gen \(Generator.fmu\) is not a settable parameter"),
         (["--sample", "4"], r"--sample needs at least one --vary"),
         (["--sample", "4", "--vary", "gen.P_0=1:2", "--set", "gen.P_0=3"], r"gen.P_0 is also fixed by --set"),
+        (["--sample", "4", "--vary", "gen.P_0=1:2", "--set", "gen.nope=3"],
+         r"lossy.yaml \(sample 0\): --set gen.nope=3: gen \(Generator.fmu\) has no parameter 'nope'"),
     ],
     ids=["n1", "n-text", "seed", "sobol-n", "no-sample", "lo-hi", "unknown-param", "unknown-comp", "qualifier",
-         "not-parameter", "no-vary", "set-and-vary"],
+         "not-parameter", "no-vary", "set-and-vary", "bad-set"],
 )
 def test_bad_uncertainty_arguments_exit_2_before_anything_runs(tmp_path, built_fmus, monkeypatch, capsys, extra,
                                                                message) -> None:
@@ -319,6 +321,7 @@ def test_bad_uncertainty_arguments_exit_2_before_anything_runs(tmp_path, built_f
 
     assert re.search(message, err.strip().splitlines()[-1] if "usage:" in err else err), err
     assert not (out / "runs").exists()
+    assert err.count("has no parameter 'nope'") in (0, 2)  # once per architecture, not per sample
 
 
 def test_a_parameter_of_some_architectures_only_must_be_qualified(tmp_path, built_fmus, monkeypatch, capsys) -> None:

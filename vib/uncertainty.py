@@ -539,11 +539,10 @@ def plan_uncertainty(
                 spec = RunSpec(manifest, prof, params, subs, label, variant)
                 try:
                     run_id, arch_name, prof_name = _run_id(spec, cache)
-                except VibError as e:
-                    problem = f"{label or manifest} sample {row}: " + str(e).replace("\n", "\n    ")
-                    problems.append(problem)
-                    if len(problems) >= 10:
-                        break
+                except VibError as e:  # the same problem in every sample: once, with the first
+                    text = str(e).replace("\n", "\n    ")
+                    if not any(p.endswith(f": {text}") and p.startswith(f"{label or manifest} ") for p in problems):
+                        problems.append(f"{label or manifest} (sample {row}): {text}")
                     continue
                 if prof_name not in prof_names:
                     prof_names.append(prof_name)
