@@ -346,7 +346,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         from vib.record import check_writable_folder
 
         check_writable_folder(out, "study folder")  # before planning and simulating
-    if args.sample is not None or args.vary or args.sensitivity:
+    if args.sample is not None or args.vary or args.sensitivity or args.method or args.seed is not None:
         from vib import uncertainty  # docs/uncertainty.md
 
         return uncertainty.command(args)
@@ -500,8 +500,8 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
                    help="draw N parameter sets of the --vary inputs (Saltelli: N base rows)")
     u.add_argument("--vary", action="append", metavar="[NAME=][ARCH:]COMP.PARAM=DIST",
                    help="uncertain input; DIST lo:hi, normal(mean,sd) or normal(mean,sd,lo,hi) (repeatable)")
-    u.add_argument("--seed", type=int, default=0, help="seed of the sampling design (default 0)")
-    u.add_argument("--method", choices=("lhs", "sobol", "saltelli"), default="lhs",
+    u.add_argument("--seed", type=int, default=None, help="seed of the sampling design (default 0)")
+    u.add_argument("--method", choices=("lhs", "sobol", "saltelli"), default=None,
                    help="Latin hypercube (default), Sobol sequence, or Saltelli's design (Sobol indices)")
     u.add_argument("--sensitivity", action="store_true", help="Sobol indices: same as --method saltelli")
     u.add_argument("--profile-family", type=Path, default=None, metavar="FILE.yaml",

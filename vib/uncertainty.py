@@ -1032,16 +1032,16 @@ def prepare(args: argparse.Namespace) -> UncertaintyPlan:
     StudyError
         A bad --sample, --vary, --seed or --method; any planning problem.
     """
-    method: Method = "saltelli" if args.sensitivity else args.method
-    if args.sensitivity and args.method not in ("lhs", "saltelli"):
+    method: Method = "saltelli" if args.sensitivity else (args.method or "lhs")
+    if args.sensitivity and args.method not in (None, "saltelli"):
         msg = f"--sensitivity uses the Saltelli design; it cannot be combined with --method {args.method}"
         raise StudyError(msg)
     if args.sample is None:
-        msg = "--vary and --sensitivity need --sample N"
+        msg = "--vary, --seed, --method and --sensitivity need --sample N"
         raise StudyError(msg)
     inputs = parse_vary(args.vary or [])
     check_sample_size(args.sample, method)
-    design = draw(inputs, args.sample, args.seed, method)
+    design = draw(inputs, args.sample, 0 if args.seed is None else args.seed, method)
     fixed = _fixed_sets(args.set or [])
 
     def profiles() -> list[str | Path]:
