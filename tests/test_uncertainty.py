@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from test_study import write_study
+
 from vib.cli import main
 from vib.errors import StudyError
 from vib.uncertainty import (
