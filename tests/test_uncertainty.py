@@ -133,8 +133,10 @@ def test_ishigami_sobol_indices_are_recovered() -> None:
     for key, truth in (("S1", s1_true), ("ST", st_true)):
         for i in range(3):
             lo, hi = r[f"{key}_ci"][i]
-            # sampling error: the 95 % bootstrap interval is narrow at N = 2^14 (half-width
-            # below 0.025 for every index, measured 0.008-0.021) and holds the analytic value
+            # within sampling error: the 95 % bootstrap interval holds the analytic value, and it
+            # is narrow at N = 2^14 (measured widths 0.014-0.042, i.e. standard errors of
+            # 0.004-0.011; asserted below 0.05), so the check bites. The bootstrap treats the
+            # Sobol points as independent, so it is conservative for this quasi-random design.
             assert hi - lo < 0.05, (key, i, lo, hi)
             assert lo <= truth[i] <= hi, (key, i, r[key][i], truth[i])
             assert r[key][i] == pytest.approx(truth[i], abs=(hi - lo) / 2)
