@@ -661,7 +661,8 @@ def sobol_indices(
 ) -> dict[str, Any]:
     """First-order and total Sobol indices from Saltelli's design, with bootstrap intervals.
 
-    With V = Var[f(A) ∪ f(B)] (population variance of the 2N outputs)::
+    With V = Var[f(A) ∪ f(B)] (population variance of the 2N outputs) and the outputs
+    centred on the mean of f(A) ∪ f(B) (Sobol' 2001; it matters for S1 only)::
 
         S1_i = mean_j( f(B)_j (f(A_B^i)_j - f(A)_j) ) / V          Saltelli 2010, Table 2 (b)
         ST_i = mean_j( (f(A)_j - f(A_B^i)_j)^2 ) / (2 V)           Jansen 1999, Table 2 (f)
@@ -687,7 +688,12 @@ def sobol_indices(
     n, k = f_a.size, f_ab.shape[0]
 
     def estimate(a: Array, b: Array, ab: Array) -> tuple[Array, Array, Array]:
-        var = np.var(np.concatenate([a, b], axis=-1), axis=-1)
+        both = np.concatenate([a, b], axis=-1)
+        var = np.var(both, axis=-1)
+        # centred outputs (Sobol' 2001): S1's numerator is unchanged in expectation, and a
+        # large mean (a 65 kg fuel delta varying by 1 kg) no longer inflates its variance
+        mean = np.mean(both, axis=-1, keepdims=True)
+        a, b, ab = a - mean, b - mean, ab - mean[..., None, :]
         # a resample (or an output) without variance gives NaN: left out of the intervals
         with np.errstate(divide="ignore", invalid="ignore"):
             s1 = np.mean(b[..., None, :] * (ab - a[..., None, :]), axis=-1) / var[..., None]
