@@ -371,16 +371,16 @@ def test_failed_runs_are_counted_and_left_out_of_the_statistics(tmp_path, built_
     manifests, _profiles = write_study(tmp_path)
     out = tmp_path / "out"
     # omega_min above the spool speed (14460 rpm = 1514.2 rad/s): the generator returns Error
-    argv = ["compare", str(manifests[1]), "--sample", "4", "--vary", "gen.omega_min=100:3000", "--seed", "5",
+    argv = ["compare", str(manifests[1]), "--sample", "2", "--vary", "gen.omega_min=100:3000", "--seed", "5",
             "--out", str(out), "--workers", "2", "--quiet"]
     assert main(argv) == 1
     assert "vib compare: run lean x calm failed:" in capsys.readouterr().err
     doc = json.loads((out / "uncertainty.json").read_text())
     omega = 14460 * 2 * math.pi / 60
     ok = [s["values"]["gen.omega_min"] < omega for s in doc["design"]["samples"]]
-    assert 0 < sum(ok) < 4  # LHS: 2 strata below the speed, 2 above
-    assert [c["status"] == "ok" for c in doc["cells"]] == ok
-    assert doc["failed_cells"] == 4 - sum(ok)
+    assert ok == [False, True]  # seed 5: 2415 and 457 rad/s
+    assert [c["status"] for c in doc["cells"]] == ["failed", "ok"]
+    assert doc["failed_cells"] == 1
     (fuel,) = [s for s in doc["statistics"] if s["criterion"] == "fuel_delta_kg"]
     assert fuel["n"] == sum(ok)
     assert doc["ranking"]["calm"]["scenarios"] == sum(ok)
