@@ -66,7 +66,7 @@ def test_a_newer_folder_is_refused_naming_the_writer(run_folder: Path, tmp_path:
 @pytest.mark.parametrize("bad", ["two", True, 0, None])
 def test_a_bad_schema_version_is_refused(run_folder: Path, tmp_path: Path, bad: object) -> None:
     folder = copy_with(run_folder, tmp_path / "bad", lambda s: s.update(schema_version=bad))
-    with pytest.raises(VibError, match=r"schema_version .* is not a run-folder schema version"):
+    with pytest.raises(VibError, match=r"schema_version .* is not a vib results schema version"):
         read_run(folder)
 
 

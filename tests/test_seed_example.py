@@ -36,7 +36,7 @@ def test_fmi2_and_fmi3_builds_give_identical_results(seed_runs) -> None:
 
 
 def test_power_balance_at_every_step(seed_runs) -> None:
-    df = seed_runs[2].frame()
+    df = seed_runs[2].frame
     # engine offtake = consumer power + modelled generator losses (loop tolerance 1e-12)
     np.testing.assert_allclose(df["engine.P_shaft"], df["ema.P_el"] + df["generator.P_loss"], rtol=1e-9)
     # EMA: electrical power = surface power + its modelled losses (incl. rotor kinetic power)

@@ -27,7 +27,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from vib import __version__
 from vib.errors import (
@@ -39,6 +39,9 @@ from vib.errors import (
     RunTimeoutError,
     VibError,
 )
+
+if TYPE_CHECKING:
+    from vib.contract import RunSummary
 
 _log = logging.getLogger("vib")
 
@@ -227,26 +230,23 @@ def _json(data: object) -> str:
     return json.dumps(data, indent=2, default=lambda v: v.item() if hasattr(v, "item") else str(v))
 
 
-def _format_criteria(summary: dict[str, object]) -> str:
+def _format_criteria(summary: RunSummary) -> str:
     """The probes' criteria and the fuel delta as a text table."""
     rows = [("probe", "domain", "energy [kWh]", "average [kW]", "peak [kW]", "at [s]", "T [s]")]
-    criteria = summary.get("criteria") or {}
-    assert isinstance(criteria, dict)
-    for name, c in criteria.items():
+    for name, c in summary.criteria.items():
         rows.append((
-            name, str(c["domain"]), f"{c['energy_J'] / 3.6e6:.6g}", f"{c['average_W'] / 1e3:.4f}",
-            f"{c['peak_W'] / 1e3:.4f}", f"{c['peak_time_s']:.3f}", f"{c['window_s']:g}",
+            name, c.domain, f"{c.energy_J / 3.6e6:.6g}", f"{c.average_W / 1e3:.4f}",
+            f"{c.peak_W / 1e3:.4f}", f"{c.peak_time_s:.3f}", f"{c.window_s:g}",
         ))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     lines = ["  ".join(v.rjust(w) if i > 1 else v.ljust(w) for i, (v, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
-    fuel = summary.get("fuel")
-    if isinstance(fuel, dict):
-        text = f"fuel delta: {fuel['delta_kg']:.4f} kg"
-        if fuel.get("delta_percent") is not None:
-            text += f" ({fuel['delta_percent']:.3f} % of {fuel['baseline_kg']:.1f} kg baseline)"
+    fuel = summary.fuel
+    if fuel is not None:
+        text = f"fuel delta: {fuel.delta_kg:.4f} kg"
+        if fuel.delta_percent is not None and fuel.baseline_kg is not None:
+            text += f" ({fuel.delta_percent:.3f} % of {fuel.baseline_kg:.1f} kg baseline)"
         lines.append(text)
-    for note in summary.get("notes") or []:  # type: ignore[attr-defined]
-        lines.append(f"note: {note}")
+    lines += [f"note: {note}" for note in summary.notes]
     return "\n".join(lines)
 
 
@@ -272,7 +272,7 @@ def run_child(
 def _cmd_run(args: argparse.Namespace) -> int:
     from vib.isolation import run_isolated
     from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder
+    from vib.record import check_run_folder, check_writable_folder, summary_model
 
     out = args.out or Path("runs") / Path(args.manifest).stem
     if args.start is not None and args.stop is not None and args.stop <= args.start:
@@ -296,25 +296,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
         print(_json(summary))
         return 0
     print(f"{name}: {n_steps} steps in {wall:.2f} s -> {out}")
-    print(_format_criteria(summary))
+    print(_format_criteria(summary_model(summary)))
     return 0
 
 
 def _cmd_criteria(args: argparse.Namespace) -> int:
-    import json
-
-    from vib.record import atomic_write_bytes, read_run
+    from vib.record import read_run, summary_model, write_summary
     from vib.simulation import recompute_criteria
 
     run = read_run(args.run_dir)
     summary = recompute_criteria(run, window=args.window)
-    if args.write:
-        target = Path(args.run_dir) / "summary.json"
-        atomic_write_bytes(target, (json.dumps(summary, indent=2) + "\n").encode())
+    checked = write_summary(args.run_dir, summary) if args.write else summary_model(summary)
     if args.json:
-        print(_json(summary))
+        print(_json(checked.as_json()))
     else:
-        print(_format_criteria(summary))
+        print(_format_criteria(checked))
     if args.write:
         print(f"wrote {Path(args.run_dir) / 'summary.json'}", file=sys.stderr)
     return 0
@@ -363,8 +359,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             "results": [
                 {"architecture": o.run.architecture, "profile": o.run.profile, "status": o.status,
                  "run_id": o.run.run_id, "error": o.error,
-                 "fuel_delta_kg": ((o.summary or {}).get("fuel") or {}).get("delta_kg"),
-                 "total_peak_W": ((o.summary or {}).get("total") or {}).get("peak_W")}
+                 "fuel_delta_kg": o.contents.fuel.delta_kg if o.contents and o.contents.fuel else None,
+                 "total_peak_W": o.contents.total.peak_W if o.contents and o.contents.total else None}
                 for o in result.outcomes
             ],
         }, indent=2))

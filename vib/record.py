@@ -4,7 +4,13 @@ A run folder holds ``timeseries.parquet`` (index ``time`` [s], one column per
 ``instance.variable`` or node, SI units as declared by the FMUs; the units are stored in the
 Parquet schema metadata), ``loops.parquet`` (per recorded point: ``<loop>.iterations`` and
 ``<loop>.residual`` of every algebraic loop, ``<node>.residual`` of every node) and
-``summary.json`` (criteria, fuel, loop statistics, provenance).
+``summary.json`` (criteria, fuel, loop statistics, provenance). A study folder adds
+``study.json`` and, for a failed run, ``runs/<run>/error.json``.
+
+Every one of these files is read and written here and only here, through the pydantic models
+of :mod:`vib.contract` (the on-disk contract, with its ``schema_version``). A file that does
+not match gives one :class:`~vib.errors.VibError` naming the file and the field; a folder of
+a newer schema names the vib that wrote it.
 Files are written to a temporary name in the same folder and renamed into place; an
 existing run folder is never overwritten without ``force``.
 """
@@ -18,11 +24,14 @@ import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
+from pydantic import BaseModel, ValidationError
 
+from vib import __version__
+from vib.contract import SCHEMA_VERSION, ParquetMeta, RunError, RunSummary, StudyState
 from vib.errors import VibError
 from vib.fileio import atomic_write_bytes, current_umask, file_mode
 
@@ -41,13 +50,17 @@ __all__ = [
     "current_umask",
     "file_mode",
     "read_run",
+    "read_run_error",
+    "read_study_state",
+    "read_summary",
+    "summary_model",
     "write_run",
+    "write_run_error",
+    "write_study_state",
+    "write_summary",
 ]
 
-#: Version of the run-folder contract (summary.json, the Parquet metadata):
-#: 1 (no ``schema_version``): values in the units the FMUs declared; 2: every column in SI
-#: with its SI unit, ``units``, ``terminated``, ``notes`` and ``run.engine`` in summary.json.
-SCHEMA_VERSION = 2
+_M = TypeVar("_M", bound=BaseModel)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -91,6 +104,7 @@ class RunResult:
     terminated: Mapping[str, Any] | None = None
     #: the engine that ran: ``{"name": "native" | "python", ...}``
     engine: Mapping[str, Any] = field(default_factory=dict)
+    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def signal(self, name: str) -> FloatArray:
         """One recorded column by name."""
@@ -104,24 +118,47 @@ class RunResult:
             msg = f"no recorded signal {name!r}{hint}"
             raise VibError(msg) from None
 
+    @property
     def frame(self) -> pd.DataFrame:
-        """The time series as a DataFrame indexed by ``time``."""
-        import pandas as pd
+        """The time series as a DataFrame indexed by ``time`` [s], one column per signal.
 
-        df = pd.DataFrame(self.values, columns=list(self.columns))
-        df.index = pd.Index(self.time, name="time")
-        return df
+        Built on first access and kept (the same object every time), like
+        :attr:`SavedRun.frame`; units in :attr:`units` (``dict(zip(columns, units))``).
+        """
+        if "frame" not in self._cache:
+            import pandas as pd  # pandas only when a frame is asked for
+
+            df = pd.DataFrame(self.values, columns=list(self.columns))
+            df.index = pd.Index(self.time, name="time")
+            self._cache["frame"] = df
+        frame: pd.DataFrame = self._cache["frame"]
+        return frame
 
 
 @dataclass(frozen=True, slots=True)
 class SavedRun:
-    """A run folder read back."""
+    """A run folder read back.
+
+    Attributes
+    ----------
+    frame
+        ``timeseries.parquet`` as a DataFrame indexed by ``time`` [s] (as :attr:`RunResult.frame`).
+    units
+        Column -> unit (SI from schema 2 on).
+    summary
+        ``summary.json`` as plain JSON values (validated; ``contents.as_json()``).
+    contents
+        ``summary.json`` as the typed :class:`vib.contract.RunSummary`.
+    loops
+        ``loops.parquet``: per point iterations and residuals (absent in old folders).
+    """
 
     path: Path
     frame: pd.DataFrame
     units: Mapping[str, str]
     summary: Mapping[str, Any]
-    loops: pd.DataFrame | None = None  # loops.parquet: per point iterations and residuals
+    contents: RunSummary
+    loops: pd.DataFrame | None = None
 
 
 def check_writable_folder(folder: Path, what: str = "output folder") -> None:
@@ -180,27 +217,36 @@ def check_run_folder(out_dir: Path, *, force: bool) -> None:
         raise VibError(msg)
 
 
-def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, force: bool = False) -> Path:
-    """Write ``timeseries.parquet`` and ``summary.json`` into ``out_dir``.
+def write_run(
+    result: RunResult, out_dir: Path, summary: Mapping[str, Any] | RunSummary, *, force: bool = False
+) -> Path:
+    """Write ``timeseries.parquet``, ``loops.parquet`` and ``summary.json`` into ``out_dir``.
+
+    ``summary`` (:func:`vib.simulation.run_summary`, plus a study's keys) is checked against
+    :class:`vib.contract.RunSummary` before anything is written.
 
     Raises
     ------
     VibError
         If ``out_dir`` already holds a run and ``force`` is false.
+    ValueError
+        If ``summary`` does not match the contract (a bug in its writer), naming the field.
     """
-    import pyarrow as pa
+    import pyarrow as pa  # pyarrow only when a run is written or read
     import pyarrow.parquet as pq
 
     out_dir = Path(out_dir)
+    model = _summary_to_write(summary, out_dir / "summary.json")
     check_run_folder(out_dir, force=force)
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
-    meta = {
-        b"vib.units": json.dumps(dict(zip(result.columns, result.units, strict=True))).encode(),
-        b"vib.loops": json.dumps(list(result.loop_names)).encode(),
-        b"vib.schema": str(SCHEMA_VERSION).encode(),
-    }
-    table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(meta)
+    meta = ParquetMeta(
+        schema_version=SCHEMA_VERSION,
+        vib_version=__version__,
+        units=dict(zip(result.columns, result.units, strict=True)),
+        loops=list(result.loop_names),
+    )
+    table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(_parquet_meta(meta))
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd")
     atomic_write_bytes(out_dir / "timeseries.parquet", sink.getvalue().to_pybytes())
@@ -216,19 +262,230 @@ def write_run(result: RunResult, out_dir: Path, summary: Mapping[str, Any], *, f
     sink = pa.BufferOutputStream()
     pq.write_table(pa.Table.from_arrays(stats, names=names), sink, compression="zstd")
     atomic_write_bytes(out_dir / "loops.parquet", sink.getvalue().to_pybytes())
-    versioned = {"schema_version": SCHEMA_VERSION, **{k: v for k, v in summary.items() if k != "schema_version"}}
-    text = json.dumps(versioned, indent=2, sort_keys=False, default=_json_default) + "\n"
-    atomic_write_bytes(out_dir / "summary.json", text.encode())
+    _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
 
 
-def _json_default(value: Any) -> Any:
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, Path):
-        return str(value)
-    msg = f"cannot write {type(value).__name__} to JSON"
-    raise TypeError(msg)
+def write_summary(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> RunSummary:
+    """Write (replace) ``summary.json`` of a run folder, e.g. after recomputing its criteria.
+
+    Raises
+    ------
+    ValueError
+        If ``summary`` does not match :class:`vib.contract.RunSummary`, naming the field.
+    """
+    target = Path(out_dir) / "summary.json"
+    model = _summary_to_write(summary, target)
+    _write_model(target, model)
+    return model
+
+
+def summary_model(summary: Mapping[str, Any] | RunSummary) -> RunSummary:
+    """A summary (:func:`vib.simulation.run_summary`) as the typed model this vib writes.
+
+    Raises
+    ------
+    ValueError
+        If ``summary`` does not match :class:`vib.contract.RunSummary` (a bug in its
+        writer), naming the field.
+    """
+    return _summary_to_write(summary, None)
+
+
+def _summary_to_write(summary: Mapping[str, Any] | RunSummary, target: Path | None) -> RunSummary:
+    data = summary.as_json() if isinstance(summary, RunSummary) else dict(summary)
+    data = {"schema_version": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema_version"}}
+    try:
+        return RunSummary.model_validate(data)
+    except ValidationError as e:
+        where = "a run summary" if target is None else f"cannot write {target}"
+        msg = f"{where}: " + _problems(e, "summary")
+        raise ValueError(msg) from None
+
+
+def _write_model(target: Path, model: BaseModel) -> None:
+    data = model.model_dump(mode="json", exclude_unset=True)
+    atomic_write_bytes(target, (json.dumps(data, indent=2) + "\n").encode())
+
+
+def _parquet_meta(meta: ParquetMeta) -> dict[bytes, bytes]:
+    return {
+        b"vib.units": json.dumps(meta.units).encode(),
+        b"vib.loops": json.dumps(meta.loops).encode(),
+        b"vib.schema": str(meta.schema_version).encode(),
+        b"vib.version": (meta.vib_version or "?").encode(),
+    }
+
+
+def write_study_state(out_dir: Path, state: Mapping[str, Any] | StudyState) -> StudyState:
+    """Write (replace) ``study.json`` of a study folder.
+
+    Raises
+    ------
+    ValueError
+        If ``state`` does not match :class:`vib.contract.StudyState`, naming the field.
+    """
+    target = Path(out_dir) / "study.json"
+    data = state.as_json() if isinstance(state, StudyState) else dict(state)
+    data = {"schema_version": SCHEMA_VERSION, "vib_version": __version__, **data}
+    try:
+        model = StudyState.model_validate(data)
+    except ValidationError as e:
+        msg = f"cannot write {target}: " + _problems(e, "study state")
+        raise ValueError(msg) from None
+    _write_model(target, model)
+    return model
+
+
+def write_run_error(folder: Path, run_id: str, error: str | None) -> None:
+    """Write ``error.json`` of a run that failed in a study."""
+    model = RunError(schema_version=SCHEMA_VERSION, vib_version=__version__, run_id=run_id, error=error)
+    _write_model(Path(folder) / "error.json", model)
+
+
+# --- reading ---------------------------------------------------------------------------------
+
+
+def _problems(e: ValidationError, what: str, limit: int = 5) -> str:
+    """The problems of a validation error, one ``field: message (got value)`` each."""
+    lines = []
+    for err in e.errors()[:limit]:
+        loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in err["loc"]).lstrip(".") or what
+        got = "" if err["type"] in ("missing", "json_invalid") else f" (got {_short(err['input'])})"
+        lines.append(f"{loc}: {err['msg']}{got}")
+    more = len(e.errors()) - limit
+    if more > 0:
+        lines.append(f"and {more} more")
+    return "; ".join(lines)
+
+
+def _short(value: Any) -> str:
+    text = json.dumps(value) if isinstance(value, str | int | float | bool | None) else type(value).__name__
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _read_object(path: Path, what: str) -> dict[str, Any]:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        msg = f"{path}: cannot read: {e}"
+        raise VibError(msg) from e
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        msg = f"{path}:{e.lineno}:{e.colno}: not valid JSON ({e.msg}); is the file truncated?"
+        raise VibError(msg) from e
+    if not isinstance(data, dict):
+        msg = f"{path}: not a vib {what} (a JSON object was expected)"
+        raise VibError(msg)
+    return data
+
+
+def _schema_of(path: Path, version: Any, written_by: str) -> int:
+    """The schema version of a file, refusing a bad one or one newer than this vib reads."""
+    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
+        msg = f"{path}: schema_version {version!r} is not a vib results schema version"
+        raise VibError(msg)
+    if version > SCHEMA_VERSION:
+        msg = (f"{path}: written by vib {written_by}, schema {version}; this vib reads schema "
+               f"{SCHEMA_VERSION} and older: upgrade vib (this is {__version__}) to read it")
+        raise VibError(msg)
+    return version
+
+
+def _validated(model: type[_M], data: dict[str, Any], path: Path, version: int, written_by: str) -> _M:
+    try:
+        return model.model_validate_json(json.dumps(data))  # JSON mode: arrays for tuples
+    except ValidationError as e:
+        problems = _problems(e, path.name)
+        if version < SCHEMA_VERSION:
+            msg = (f"{path}: written by vib {written_by}, schema {version}; this vib reads schema "
+                   f"{SCHEMA_VERSION}, and older files only where they hold what it needs: {problems}")
+        else:
+            msg = f"{path}: {problems}"
+        raise VibError(msg) from None
+
+
+def _writer(data: Mapping[str, Any], *keys: str) -> str:
+    node: Any = data
+    for key in keys:
+        node = node.get(key) if isinstance(node, Mapping) else None
+    return node if isinstance(node, str) else "?"
+
+
+def read_summary(path: str | Path) -> RunSummary:
+    """Read and check ``summary.json`` (the file, or the run folder holding it).
+
+    Raises
+    ------
+    VibError
+        Unreadable, not JSON (e.g. truncated), of a newer schema (naming the vib that wrote
+        it), or not matching :class:`vib.contract.RunSummary` (naming the field).
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "summary.json"
+    data = _read_object(path, "run summary")
+    written_by = _writer(data, "provenance", "vib_version")
+    version = _schema_of(path, data.get("schema_version", 1), written_by)
+    return _validated(RunSummary, data, path, version, written_by)
+
+
+def read_study_state(study_dir: str | Path) -> StudyState:
+    """Read and check ``study.json`` of a study folder.
+
+    Raises
+    ------
+    VibError
+        As :func:`read_summary`; ``study.json`` missing: not a study folder.
+    """
+    path = Path(study_dir) / "study.json"
+    if not path.is_file():
+        msg = f"{study_dir}: not a study folder: study.json is missing (written by vib compare)"
+        raise VibError(msg)
+    data = _read_object(path, "study state")
+    written_by = _writer(data, "vib_version")
+    version = _schema_of(path, data.get("schema_version", 1), written_by)
+    return _validated(StudyState, data, path, version, written_by)
+
+
+def read_run_error(folder: str | Path) -> RunError | None:
+    """``error.json`` of a failed study run, or ``None`` when the folder has none.
+
+    Raises
+    ------
+    VibError
+        As :func:`read_summary`.
+    """
+    path = Path(folder) / "error.json"
+    if not path.is_file():
+        return None
+    data = _read_object(path, "run error")
+    written_by = _writer(data, "vib_version")
+    version = _schema_of(path, data.get("schema_version", 1), written_by)
+    return _validated(RunError, data, path, version, written_by)
+
+
+def _read_parquet_meta(path: Path, raw: Mapping[bytes, bytes] | None) -> ParquetMeta:
+    raw = raw or {}
+    version_text = raw.get(b"vib.schema", b"1").decode(errors="replace")
+    written_by = raw.get(b"vib.version", b"?").decode(errors="replace")
+    try:
+        version: Any = int(version_text)
+    except ValueError:
+        version = version_text
+    version = _schema_of(path, version, written_by)
+    data: dict[str, Any] = {"schema_version": version}
+    for key, name in ((b"vib.units", "units"), (b"vib.loops", "loops")):
+        if key in raw:
+            try:
+                data[name] = json.loads(raw[key])
+            except (json.JSONDecodeError, UnicodeDecodeError) as e:
+                msg = f"{path}: schema metadata {key.decode()}: not valid JSON ({e})"
+                raise VibError(msg) from e
+    if b"vib.version" in raw:
+        data["vib_version"] = written_by
+    return _validated(ParquetMeta, data, path, version, written_by)
 
 
 def read_run(path: str | Path) -> SavedRun:
@@ -237,9 +494,11 @@ def read_run(path: str | Path) -> SavedRun:
     Raises
     ------
     VibError
-        Missing or unreadable files, naming which.
+        Missing or unreadable files, naming which; a ``summary.json`` or Parquet metadata
+        that does not match the contract, naming the file and the field; a folder of a newer
+        schema, naming the vib that wrote it.
     """
-    import pyarrow as pa
+    import pyarrow as pa  # pyarrow only when a run is written or read
     import pyarrow.parquet as pq
 
     path = Path(path)
@@ -249,34 +508,18 @@ def read_run(path: str | Path) -> SavedRun:
         if not p.is_file():
             msg = f"{path}: not a run folder: {p.name} is missing"
             raise VibError(msg)
+    contents = read_summary(sj)
     try:
         table = pq.read_table(ts)
     except (OSError, pa.ArrowException) as e:
         msg = f"{ts}: cannot read: {e}"
         raise VibError(msg) from e
-    try:
-        summary = json.loads(sj.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as e:
-        msg = f"{sj}: cannot read: {e}"
-        raise VibError(msg) from e
-    if not isinstance(summary, dict):
-        msg = f"{sj}: not a vib run summary (a JSON object was expected)"
-        raise VibError(msg)
-    version = summary.get("schema_version", 1)
-    written_by = (summary.get("provenance") or {}).get("vib_version", "?") if isinstance(
-        summary.get("provenance"), dict) else "?"
-    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-        msg = f"{sj}: schema_version {version!r} is not a run-folder schema version"
-        raise VibError(msg)
-    if version > SCHEMA_VERSION:
-        msg = (f"{path}: written by vib {written_by}, schema {version}; this vib reads schema "
-               f"{SCHEMA_VERSION} and older: upgrade vib to read it")
-        raise VibError(msg)
+    meta = _read_parquet_meta(ts, table.schema.metadata)
+    version = min(contents.schema_version, meta.schema_version)
     if version < SCHEMA_VERSION:
         _log.warning("%s: written by vib %s, schema %d: values are in the units its FMUs declared "
-                     "(SI for vib's reference FMUs), not converted to SI", path, written_by, version)
-    meta = table.schema.metadata or {}
-    units = json.loads(meta.get(b"vib.units", b"{}"))
+                     "(SI for vib's reference FMUs), not converted to SI", path,
+                     contents.provenance.vib_version, version)
     frame = table.to_pandas().set_index("time")
     loops = None
     lp = path / "loops.parquet"
@@ -286,4 +529,4 @@ def read_run(path: str | Path) -> SavedRun:
         except (OSError, pa.ArrowException) as e:
             msg = f"{lp}: cannot read: {e}"
             raise VibError(msg) from e
-    return SavedRun(path, frame, units, summary, loops)
+    return SavedRun(path, frame, meta.units, contents.as_json(), contents, loops)

@@ -20,8 +20,9 @@ import numpy as np
 
 from vib import __version__
 from vib.archive import inspect_archive
+from vib.criteria import criteria_summary, power_criteria
 from vib.engine import simulate_wired
-from vib.errors import FMUBuildError, FMULoadError, ManifestError, Problem
+from vib.errors import FMUBuildError, FMULoadError, ManifestError, Problem, VibError
 from vib.fmu import ModelInfo, read_model_info, resolve_fmu
 from vib.fuel import run_breakdown, weight_criterion
 from vib.graph import WiredSystem, wire
@@ -251,8 +252,6 @@ def provenance(
 
 def _total(time: Any, probes: Mapping[str, tuple[Any, str, float]]) -> dict[str, Any] | None:
     """Criteria of the summed power of the probes that count in the total."""
-    from vib.criteria import power_criteria
-
     if not probes:
         return None
     summed = np.sum([p for p, _d, _w in probes.values()], axis=0)
@@ -265,9 +264,11 @@ def _total(time: Any, probes: Mapping[str, tuple[Any, str, float]]) -> dict[str,
 
 
 def run_summary(result: RunResult) -> dict[str, Any]:
-    """The ``summary.json`` content of a run: criteria, fuel, loop statistics, provenance."""
-    from vib.criteria import criteria_summary
+    """The ``summary.json`` content of a run: criteria, fuel, loop statistics, provenance.
 
+    The keys and their units are those of :class:`vib.contract.RunSummary`, which
+    :func:`vib.record.write_run` checks before writing.
+    """
     arch = result.architecture
     notes: list[str] = []
     span = float(result.time[-1] - result.time[0]) if len(result.time) > 1 else 0.0
@@ -336,16 +337,15 @@ def run_summary(result: RunResult) -> dict[str, Any]:
 def recompute_criteria(run: SavedRun, window: float | None = None) -> dict[str, Any]:
     """Criteria of a saved run from its time series and the probes in its summary.
 
-    ``window`` replaces every probe's window T [s].
-    """
-    from vib.criteria import criteria_summary
-    from vib.errors import VibError
+    ``window`` replaces every probe's window T [s]. Returns the whole summary with the
+    criteria replaced (write it with :func:`vib.record.write_summary`).
 
-    old = dict(run.summary)
-    probes_meta = old.get("probes")
-    if not isinstance(probes_meta, dict):
-        msg = f"{run.path / 'summary.json'}: has no 'probes' section; was it written by vib run?"
-        raise VibError(msg)
+    Raises
+    ------
+    VibError
+        A probe or fuel signal that ``timeseries.parquet`` does not hold.
+    """
+    saved = run.contents
     frame = run.frame
     time = frame.index.to_numpy(dtype=np.float64)
 
@@ -356,18 +356,15 @@ def recompute_criteria(run: SavedRun, window: float | None = None) -> dict[str, 
         return frame[name].to_numpy(dtype=np.float64)
 
     probes = {
-        name: (column(p["signal"]), p["domain"], window if window is not None else p["window"])
-        for name, p in probes_meta.items()
+        name: (column(p.signal), p.domain, window if window is not None else p.window)
+        for name, p in saved.probes.items()
     }
-    counted = {n: probes[n] for n, p in probes_meta.items() if p.get("total", True)}
-    fuel_cols = old.get("fuel_signals") or []
-    base_cols = old.get("baseline_fuel_signals") or []
-    fuel = np.sum([column(c) for c in fuel_cols], axis=0) if fuel_cols else None
-    base = np.sum([column(c) for c in base_cols], axis=0) if base_cols else None
+    counted = {n: probes[n] for n, p in saved.probes.items() if p.total}
+    fuel = np.sum([column(c) for c in saved.fuel_signals], axis=0) if saved.fuel_signals else None
+    base = np.sum([column(c) for c in saved.baseline_fuel_signals], axis=0) if saved.baseline_fuel_signals else None
     new = criteria_summary(time, probes, fuel, baseline_fuel_flow=base)
     new["total"] = _total(time, counted)
-    old.update(new)
-    return old
+    return {**run.summary, **new}
 
 
 def run_to_folder(

@@ -40,23 +40,38 @@ from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from vib import __version__
+from vib.contract import RunSummary
 from vib.errors import ManifestError, Problem, StudyError, VibError
 from vib.fuel import comparison_columns
+from vib.record import (
+    atomic_write_bytes,
+    read_run_error,
+    read_study_state,
+    read_summary,
+    write_run_error,
+    write_study_state,
+)
 
 __all__ = [
     "DesignSpace",
     "PlannedRun",
     "RunSpec",
     "StudyResult",
+    "comparison_units",
     "load_space",
+    "load_study",
     "plan_study",
+    "read_study",
     "run_study",
 ]
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 _log = logging.getLogger(__name__)
 
@@ -96,9 +111,22 @@ class RunOutcome:
 
     run: PlannedRun
     status: str  # "ok" | "skipped" (already done) | "failed"
-    summary: dict[str, Any] | None = None
+    summary: dict[str, Any] | None = None  # summary.json's content (vib.contract.RunSummary)
     error: str | None = None
     seconds: float = 0.0
+
+    @property
+    def contents(self) -> RunSummary | None:
+        """``summary`` as the typed :class:`vib.contract.RunSummary` (``None`` without one).
+
+        Raises
+        ------
+        ValueError
+            A summary that does not match the contract, naming the field.
+        """
+        if not self.summary:
+            return None
+        return RunSummary.model_validate_json(json.dumps(self.summary))
 
 
 @dataclass
@@ -494,14 +522,16 @@ def _attempt(spec: RunSpec, folder: str, run_id: str, timeout: float | str | Non
 
 
 def _complete(run: PlannedRun) -> dict[str, Any] | None:
-    p = Path(run.folder) / "summary.json"
-    if not p.is_file() or not (Path(run.folder) / "timeseries.parquet").is_file():
+    """The summary of a run folder that holds this run's result, else ``None`` (run it)."""
+    folder = Path(run.folder)
+    if not (folder / "summary.json").is_file() or not (folder / "timeseries.parquet").is_file():
         return None
     try:
-        summary = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError):
+        summary = read_summary(folder / "summary.json")
+    except VibError as e:  # truncated, of another schema, ...: run it again
+        _log.info("%s: run again: %s", run.folder, e)
         return None
-    return summary if summary.get("run_id") == run.run_id else None
+    return summary.as_json() if summary.run_id == run.run_id else None
 
 
 # ---------------------------------------------------------------------------------------
@@ -676,9 +706,7 @@ def _run_locked(
         outcomes[run.run_id] = outcome
         folder = Path(run.folder)
         if status == "failed":
-            from vib.record import atomic_write_bytes
-
-            atomic_write_bytes(folder / "error.json", json.dumps({"run_id": run.run_id, "error": error}, indent=2).encode())
+            write_run_error(folder, run.run_id, error)
         else:
             (folder / "error.json").unlink(missing_ok=True)
         progress.update(outcome)
@@ -735,9 +763,7 @@ def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | str |
 
 
 def _write_state(out: Path, plan: Sequence[PlannedRun], outcomes: Mapping[str, RunOutcome]) -> None:
-    from vib.record import atomic_write_bytes
-
-    state = {
+    write_study_state(out, {
         "vib_version": __version__,
         "runs": [
             {
@@ -751,8 +777,76 @@ def _write_state(out: Path, plan: Sequence[PlannedRun], outcomes: Mapping[str, R
             }
             for r in plan
         ],
-    }
-    atomic_write_bytes(out / "study.json", (json.dumps(state, indent=2) + "\n").encode())
+    })
+
+
+def load_study(study_dir: str | Path) -> StudyResult:
+    """A study folder read back: its plan and each run's outcome, from ``study.json``.
+
+    The summary of a run that ended ``ok``/``skipped`` is read from its folder; a failed
+    run's message is the one ``study.json`` recorded (its ``error.json`` when that has none).
+
+    Raises
+    ------
+    VibError
+        ``study.json`` missing, unreadable or not matching the contract, or a run folder
+        whose ``summary.json`` is unreadable (naming the file and the field).
+    """
+    out = Path(study_dir)
+    state = read_study_state(out)
+    outcomes = []
+    for entry in state.runs:
+        sp = entry.spec
+        spec = RunSpec(sp.manifest, sp.profile, sp.parameters, sp.substitutions, sp.label, sp.variant)
+        folder = out / entry.folder
+        run = PlannedRun(spec, entry.run_id, str(folder), entry.architecture, entry.profile)
+        summary = read_summary(folder / "summary.json").as_json() if entry.status in ("ok", "skipped") else None
+        error = entry.error
+        if entry.status == "failed" and not error:
+            recorded = read_run_error(folder)
+            error = recorded.error if recorded is not None else None
+        outcomes.append(RunOutcome(run, entry.status, summary, error))
+    return StudyResult(out, outcomes)
+
+
+def read_study(study_dir: str | Path) -> pd.DataFrame:
+    """The comparison of a study folder as a DataFrame, one row per run in plan order.
+
+    The columns and values are those of ``comparison.csv`` (:func:`comparison_rows`: SI
+    values, each column's unit in its name's suffix: ``total_peak_W``, ``fuel_delta_kg``,
+    ``peak:<probe>_W``, ...), read from ``study.json`` and the run folders' ``summary.json``.
+    ``df.attrs["units"]`` maps every numeric column to its unit (``"J"``, ``"W"``, ``"kg"``,
+    ``"kW"``, ``"kg/h"``, ``"kg/kg"``, ``"%"``, ``"s"``).
+
+    Raises
+    ------
+    VibError
+        As :func:`load_study`.
+    """
+    import pandas as pd  # pandas only when a table is asked for
+
+    rows = comparison_rows(load_study(study_dir))
+    df = pd.DataFrame(rows)
+    df.attrs["units"] = comparison_units(df.columns)
+    return df
+
+
+#: Unit of a comparison column by the suffix of its name, longest suffix first.
+_UNIT_SUFFIXES = (
+    ("_kg_per_kg", "kg/kg"), ("_kg_per_h", "kg/h"), ("_percent", "%"), ("_kW", "kW"),
+    ("_kg", "kg"), ("_J", "J"), ("_W", "W"), ("_s", "s"),
+)
+
+
+def comparison_units(columns: Sequence[str] | Any) -> dict[str, str]:
+    """Unit of each numeric comparison column (by its name's suffix), as in :func:`read_study`."""
+    units = {}
+    for col in columns:
+        for suffix, unit in _UNIT_SUFFIXES:
+            if str(col).endswith(suffix):
+                units[str(col)] = unit
+                break
+    return units
 
 
 # ---------------------------------------------------------------------------------------
@@ -763,7 +857,7 @@ DOMAIN_ORDER = ("electric", "mechanical", "hydraulic", "pneumatic")
 
 
 def comparison_rows(result: StudyResult) -> list[dict[str, Any]]:
-    """One flat row per run (values in SI: J, W, kg)."""
+    """One flat row per run (values in SI: J, W, kg; units in the column names' suffixes)."""
     rows = []
     for o in result.outcomes:
         run = o.run
@@ -775,32 +869,30 @@ def comparison_rows(result: StudyResult) -> list[dict[str, Any]]:
             "status": "ok" if o.status in ("ok", "skipped") else "failed",
             "error": o.error or "",
         }
-        s = o.summary or {}
-        terminated = s.get("terminated")
-        if terminated:
+        s = o.contents
+        if s is not None and s.terminated is not None:
             # an FMU ended the run early: the criteria cover [start, this time] only
+            t = s.terminated
             row["status"] = "terminated"
-            row["terminated_at_s"] = terminated["time"]
-            row["error"] = (f"{terminated['instance']} asked to terminate at t={terminated['time']:g} s"
-                            + (f": {terminated['reason']}" if terminated.get("reason") else ""))
-        for domain in DOMAIN_ORDER:
-            d = (s.get("domains") or {}).get(domain)
-            if d is not None:
-                row[f"{domain}_energy_J"] = d["energy_J"]
-                row[f"{domain}_average_W"] = d["average_W"]
-                row[f"{domain}_peak_W"] = d["peak_W"]
-        total = s.get("total")
-        if total:
-            row["total_energy_J"] = total["energy_J"]
-            row["total_average_W"] = total["average_W"]
-            row["total_peak_W"] = total["peak_W"]
-        for name, c in (s.get("criteria") or {}).items():
-            row[f"peak:{name}_W"] = c["peak_W"]
-        fuel = s.get("fuel")
-        if fuel:
-            row["fuel_delta_kg"] = fuel["delta_kg"]
-            row["fuel_delta_percent"] = fuel.get("delta_percent")
-        row.update(comparison_columns(s))
+            row["terminated_at_s"] = t.time
+            row["error"] = f"{t.instance} asked to terminate at t={t.time:g} s" + (f": {t.reason}" if t.reason else "")
+        if s is not None:
+            for domain in DOMAIN_ORDER:
+                d = s.domains.get(domain)
+                if d is not None:
+                    row[f"{domain}_energy_J"] = d.energy_J
+                    row[f"{domain}_average_W"] = d.average_W
+                    row[f"{domain}_peak_W"] = d.peak_W
+            if s.total is not None:
+                row["total_energy_J"] = s.total.energy_J
+                row["total_average_W"] = s.total.average_W
+                row["total_peak_W"] = s.total.peak_W
+            for name, c in s.criteria.items():
+                row[f"peak:{name}_W"] = c.peak_W
+            if s.fuel is not None:
+                row["fuel_delta_kg"] = s.fuel.delta_kg
+                row["fuel_delta_percent"] = s.fuel.delta_percent
+            row.update(comparison_columns(s.as_json()))
         row["run_id"] = run.run_id[:12]
         row["folder"] = os.path.relpath(run.folder, result.out_dir)
         rows.append(row)
@@ -820,9 +912,7 @@ def _rank_key(row: Mapping[str, Any]) -> tuple[float, float, float]:
 
 def write_comparison(result: StudyResult) -> tuple[Path, Path]:
     """Write comparison.csv (plan order) and comparison.md (ranked)."""
-    import pandas as pd
-
-    from vib.record import atomic_write_bytes
+    import pandas as pd  # pandas only when a table is written
 
     rows = comparison_rows(result)
     df = pd.DataFrame(rows)
