@@ -10,6 +10,11 @@ Public API (imported on first use, so ``import vib`` does no work)::
     result = vib.simulate(arch)                  # RunResult: time series, loop statistics
     summary = vib.run_summary(result)            # criteria per probe/domain, fuel delta
     crit = vib.power_criteria(result.time, result.signal("generator.P_shaft"), window=2.0)
+    saved = vib.read_run("out/seed")             # SavedRun: .frame, .units, .summary, .contents
+    table = vib.read_study("out/study")          # DataFrame of comparison.csv, units in .attrs["units"]
+
+``result.frame`` and ``saved.frame`` are the same kind of member: a DataFrame indexed by
+``time`` [s]. The files of run and study folders follow :mod:`vib.contract`.
 """
 
 from __future__ import annotations
@@ -28,7 +33,10 @@ _EXPORTS = {
     "validate": "vib.simulation",
     "run_summary": "vib.simulation",
     "RunResult": "vib.record",
+    "SavedRun": "vib.record",
     "read_run": "vib.record",
+    "RunSummary": "vib.contract",
+    "read_study": "vib.study",
     "power_criteria": "vib.criteria",
     "PowerCriteria": "vib.criteria",
     "fuel_delta": "vib.criteria",
