@@ -431,3 +431,16 @@ def test_frame_is_the_same_kind_of_member_on_both_results(run_folder: Path, tmp_
     assert list(result.frame.columns) == list(result.columns)
     pd.testing.assert_frame_equal(result.frame, saved.frame)
     np.testing.assert_array_equal(result.frame["load.P_el"].to_numpy(), result.signal("load.P_el"))
+
+
+def test_recomputing_a_schema_1_folder_keeps_its_schema(tmp_path: Path, capsys) -> None:
+    folder = write_schema_1_folder(tmp_path / "old", SCHEMA_1)
+    assert main(["criteria", str(folder), "--write"]) == 0
+    capsys.readouterr()
+    written = json.loads((folder / "summary.json").read_text())
+    # the time series is unchanged (values as the FMU declared them, kW): still schema 1
+    assert "schema_version" not in written
+    # recomputed from the series: 10 (kW, as recorded) over 1 s, not the 10000 J of the file
+    assert written["criteria"]["p"]["energy_J"] == pytest.approx(10.0)
+    assert {k: v for k, v in written.items() if k not in ("criteria", "domains", "total")} == {
+        k: v for k, v in SCHEMA_1.items() if k not in ("criteria", "domains", "total")}

@@ -41,7 +41,8 @@ then a few ulps of the window integral plus at most about 256 ulps of the block 
 it touches, independent of the run length (``tests/test_criteria.py`` checks 1e-13 relative
 on an 8 h run against the closed form).
 
-``summary.json`` schema (produced by :func:`criteria_summary`; every number a JSON float):
+``summary.json`` schema (produced by :func:`criteria_summary`; every number a JSON float; the
+typed models are :class:`vib.contract.Criteria` and the fields of :class:`vib.contract.RunSummary`):
 
 .. code-block:: text
 

@@ -236,7 +236,7 @@ def write_run(
     import pyarrow.parquet as pq
 
     out_dir = Path(out_dir)
-    model = _summary_to_write(summary, out_dir / "summary.json")
+    model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
     check_run_folder(out_dir, force=force)
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
@@ -269,19 +269,22 @@ def write_run(
 def write_summary(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> RunSummary:
     """Write (replace) ``summary.json`` of a run folder, e.g. after recomputing its criteria.
 
+    The summary keeps its ``schema_version`` (that of the folder it was read from: the
+    time series is unchanged), 1 when it has none.
+
     Raises
     ------
     ValueError
         If ``summary`` does not match :class:`vib.contract.RunSummary`, naming the field.
     """
     target = Path(out_dir) / "summary.json"
-    model = _summary_to_write(summary, target)
+    model = _summary_to_write(summary, target, None)
     _write_model(target, model)
     return model
 
 
 def summary_model(summary: Mapping[str, Any] | RunSummary) -> RunSummary:
-    """A summary (:func:`vib.simulation.run_summary`) as the typed model this vib writes.
+    """A summary (:func:`vib.simulation.run_summary`, or read back) as the typed model.
 
     Raises
     ------
@@ -289,12 +292,15 @@ def summary_model(summary: Mapping[str, Any] | RunSummary) -> RunSummary:
         If ``summary`` does not match :class:`vib.contract.RunSummary` (a bug in its
         writer), naming the field.
     """
-    return _summary_to_write(summary, None)
+    return _summary_to_write(summary, None, None)
 
 
-def _summary_to_write(summary: Mapping[str, Any] | RunSummary, target: Path | None) -> RunSummary:
+def _summary_to_write(summary: Mapping[str, Any] | RunSummary, target: Path | None, version: int | None) -> RunSummary:
+    if isinstance(summary, RunSummary) and version is None:
+        return summary
     data = summary.as_json() if isinstance(summary, RunSummary) else dict(summary)
-    data = {"schema_version": SCHEMA_VERSION, **{k: v for k, v in data.items() if k != "schema_version"}}
+    if version is not None:
+        data = {"schema_version": version, **{k: v for k, v in data.items() if k != "schema_version"}}
     try:
         return RunSummary.model_validate(data)
     except ValidationError as e:

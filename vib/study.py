@@ -45,17 +45,23 @@ from typing import TYPE_CHECKING, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from vib import __version__
+from vib.cluster import run_remote
 from vib.contract import RunSummary
 from vib.errors import ManifestError, Problem, StudyError, VibError
 from vib.fuel import comparison_columns
+from vib.isolation import new_tracker, propose_grid_timeout, run_isolated, tracking
+from vib.manifest import load_architecture, pydantic_problems, read_yaml
+from vib.profile import load_profile
 from vib.record import (
     atomic_write_bytes,
     read_run_error,
     read_study_state,
     read_summary,
+    write_run,
     write_run_error,
     write_study_state,
 )
+from vib.simulation import run_summary, simulate
 
 __all__ = [
     "DesignSpace",
@@ -210,8 +216,6 @@ def load_space(path: str | Path) -> DesignSpace:
         With file:line for schema problems, unknown slots/variants in constraints, missing
         variant files or template.
     """
-    from vib.manifest import pydantic_problems, read_yaml
-
     path = Path(path)
     data, lines = read_yaml(path)
     try:
@@ -470,12 +474,6 @@ def _slug(text: str) -> str:
 
 def execute_run(spec: RunSpec, folder: str, run_id: str) -> dict[str, Any]:
     """Simulate one run and write its folder; return its summary (runs in a child)."""
-    from vib.isolation import propose_grid_timeout, tracking
-    from vib.manifest import load_architecture
-    from vib.profile import load_profile
-    from vib.record import write_run
-    from vib.simulation import run_summary, simulate
-
     arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
     if spec.parameters:
         arch = arch.with_parameters(dict(spec.parameters))
@@ -498,8 +496,6 @@ def _guarded(spec: RunSpec, folder: str, run_id: str, timeout: float | str | Non
     """Run in a child process when possible (Dask workers may be daemonic: run in place)."""
     if multiprocessing.current_process().daemon:
         return execute_run(spec, folder, run_id)
-    from vib.isolation import run_isolated
-
     return run_isolated(
         execute_run, spec, folder, run_id, timeout=timeout, memory_limit_mb=memory_mb,
         progress_tracker=tracker, cancel=cancel,
@@ -717,8 +713,6 @@ def _run_locked(
     if todo and scheduler:
         _run_dask(todo, scheduler, timeout, memory_limit_mb, finish)
     elif todo:
-        from vib.isolation import new_tracker
-
         n = workers or os.cpu_count() or 1
         cancel = threading.Event()
         pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="vib-run")
@@ -752,8 +746,6 @@ def _run_locked(
 
 def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | str | None, memory_mb: int | None,
               finish: Callable[..., None]) -> None:
-    from vib.cluster import run_remote  # inputs as blobs, run folders written here (vib/cluster.py)
-
     runs = {run.run_id: run for run in todo}
     specs = [{"run_id": r.run_id, "folder": r.folder, "manifest": r.spec.manifest, "profile": r.spec.profile,
               "parameters": r.spec.parameters, "substitutions": r.spec.substitutions, "label": r.spec.label,
