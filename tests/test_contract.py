@@ -16,6 +16,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import vib
 from vib.cli import main
@@ -29,9 +31,19 @@ from vib.contract import (
 )
 from vib.errors import VibError
 from vib.fuel import fuel_breakdown
-from vib.record import RunResult, SavedRun, read_run, read_summary, summary_model, write_run
+from vib.record import (
+    RunResult,
+    SavedRun,
+    read_run,
+    read_study_state,
+    read_summary,
+    summary_model,
+    write_run,
+    write_study_state,
+    write_summary,
+)
 from vib.simulation import run_summary, run_to_folder, simulate
-from vib.study import plan_study, run_study
+from vib.study import RunSpec, load_study, plan_study, run_study
 
 # --- a small run and a small study -------------------------------------------------------------
 
@@ -444,3 +456,66 @@ def test_recomputing_a_schema_1_folder_keeps_its_schema(tmp_path: Path, capsys) 
     assert written["criteria"]["p"]["energy_J"] == pytest.approx(10.0)
     assert {k: v for k, v in written.items() if k not in ("criteria", "domains", "total")} == {
         k: v for k, v in SCHEMA_1.items() if k not in ("criteria", "domains", "total")}
+
+
+# --- properties -----------------------------------------------------------------------------------
+
+numbers = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@settings(max_examples=40, deadline=None)
+@given(energy=numbers, peak=numbers, delta=st.one_of(st.none(), numbers))
+def test_any_float_survives_the_round_trip_through_summary_json(run_folder: Path, energy: float, peak: float,
+                                                                 delta: float | None) -> None:
+    """NaN and ±inf too: json writes them as NaN/Infinity, and the reader accepts them back."""
+    import tempfile
+
+    summary = json.loads(json.dumps(read_run(run_folder).summary))
+    summary["criteria"]["p"].update(energy_J=energy, peak_W=peak)
+    summary["fuel"] = None if delta is None else {"delta_kg": delta, "baseline_kg": None, "delta_percent": None}
+    with tempfile.TemporaryDirectory() as tmp:
+        write_summary(Path(tmp), summary)
+        back = read_summary(Path(tmp))
+    for got, want in ((back.criteria["p"].energy_J, energy), (back.criteria["p"].peak_W, peak)):
+        assert got == want or (np.isnan(got) and np.isnan(want))
+    if delta is None:
+        assert back.fuel is None
+    else:
+        assert back.fuel is not None
+        assert back.fuel.delta_kg == delta or (np.isnan(back.fuel.delta_kg) and np.isnan(delta))
+
+
+scalars = st.one_of(st.booleans(), st.integers(-(2**53), 2**53), st.floats(allow_nan=False), st.text(max_size=8))
+
+
+@settings(max_examples=60, deadline=None)
+@given(parameters=st.lists(st.tuples(st.text(min_size=1, max_size=8), scalars), max_size=3),
+       variant=st.lists(st.tuples(st.text(max_size=5), st.text(max_size=5)), max_size=2))
+def test_a_run_spec_comes_back_from_study_json_unchanged(parameters: list[tuple[str, Any]],
+                                                         variant: list[tuple[str, str]]) -> None:
+    """bool stays bool, 1 stays int, 1.0 stays float: the spec (and so the run id) is the same."""
+    import dataclasses
+    import tempfile
+
+    spec = RunSpec("m.yaml", None, tuple(parameters), (("slot", "/x.yaml"),), "lbl", tuple(variant))
+    with tempfile.TemporaryDirectory() as tmp:
+        write_study_state(Path(tmp), {"runs": [{"run_id": "r" * 64, "folder": "runs/x", "architecture": "a",
+                                                 "profile": "p", "spec": dataclasses.asdict(spec),
+                                                 "status": "pending"}]})
+        back = read_study_state(Path(tmp)).runs[0].spec
+    again = RunSpec(back.manifest, back.profile, back.parameters, back.substitutions, back.label, back.variant)
+    assert again == spec
+    assert [type(v) for _, v in again.parameters] == [type(v) for _, v in spec.parameters]
+
+
+def test_load_study_gives_back_the_plan_and_outcomes(study: Path) -> None:
+    result = load_study(study)
+    state = json.loads((study / "study.json").read_text())
+    assert [o.run.run_id for o in result.outcomes] == [r["run_id"] for r in state["runs"]]
+    assert [o.status for o in result.outcomes] == ["ok", "ok", "failed", "failed"]
+    assert [dict(o.run.spec.parameters) for o in result.outcomes] == [{"gen.P_0": p} for p in (6000, 2000, 6000, 2000)]
+    ok = result.outcomes[0]
+    assert ok.contents is not None
+    assert ok.contents.run_id == ok.run.run_id
+    assert result.outcomes[2].contents is None
+    assert "gen (Generator.fmu)" in (result.outcomes[2].error or "")
