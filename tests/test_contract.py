@@ -519,3 +519,14 @@ def test_load_study_gives_back_the_plan_and_outcomes(study: Path) -> None:
     assert ok.contents.run_id == ok.run.run_id
     assert result.outcomes[2].contents is None
     assert "gen (Generator.fmu)" in (result.outcomes[2].error or "")
+
+
+def test_reading_results_imports_no_numerics_or_fmi() -> None:
+    # vib.record (and so vib.read_run) stays light: the contract does not import
+    # vib.criteria (scipy), and pandas/pyarrow are imported only when a folder is read
+    import subprocess
+    import sys
+
+    code = "import sys, vib.record; print(sorted(m for m in ('scipy', 'pandas', 'pyarrow', 'fmpy') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"

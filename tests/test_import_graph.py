@@ -15,8 +15,8 @@ VIB = Path(__file__).resolve().parents[1] / "vib"
 
 STAGE = {
     "errors": 0, "_forkserver_preload": 0, "fileio": 0,
+    "contract": 0.5,  # the results contract (pydantic models only), read and written by record
     "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1,
-    "contract": 1.5,  # the results contract (pydantic models), read and written by record
     "manifest": 2, "profile": 2,
     "fmu": 3,
     "roles": 4, "model_exchange": 4,

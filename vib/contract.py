@@ -31,14 +31,14 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from vib.criteria import Domain, Interpolation
-
 __all__ = [
     "SCHEMA_VERSION",
     "Criteria",
+    "Domain",
     "FuelBreakdown",
     "FuelDelta",
     "GroupCriteria",
+    "Interpolation",
     "ParquetMeta",
     "ProbeCriteria",
     "ProbeDecl",
@@ -53,6 +53,11 @@ __all__ = [
 
 #: Version of the results contract written by this vib (see the module docstring).
 SCHEMA_VERSION = 2
+
+#: The power domains of probes, and the interpolants of the criteria (:mod:`vib.criteria`
+#: uses these; defined here so that reading results does not import scipy).
+Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
+Interpolation = Literal["linear", "cubic"]
 
 #: A parameter value of a study run (``--set component.parameter=value``).
 Scalar = bool | int | float | str

@@ -84,13 +84,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import get_args
 
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
+from vib.contract import Domain, Interpolation
 from vib.errors import CriteriaError
 
 __all__ = [
@@ -107,8 +108,6 @@ __all__ = [
     "running_peak",
 ]
 
-Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
-Interpolation = Literal["linear", "cubic"]
 
 DOMAINS: tuple[str, ...] = get_args(Domain)
 _INTERPOLATIONS: tuple[str, ...] = get_args(Interpolation)
