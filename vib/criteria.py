@@ -41,7 +41,8 @@ then a few ulps of the window integral plus at most about 256 ulps of the block 
 it touches, independent of the run length (``tests/test_criteria.py`` checks 1e-13 relative
 on an 8 h run against the closed form).
 
-``summary.json`` schema (produced by :func:`criteria_summary`; every number a JSON float):
+``summary.json`` schema (produced by :func:`criteria_summary`; every number a JSON float; the
+typed models are :class:`vib.contract.Criteria` and the fields of :class:`vib.contract.RunSummary`):
 
 .. code-block:: text
 
@@ -83,13 +84,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import get_args
 
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
+from vib.contract import Domain, Interpolation
 from vib.errors import CriteriaError
 
 __all__ = [
@@ -106,8 +108,6 @@ __all__ = [
     "running_peak",
 ]
 
-Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
-Interpolation = Literal["linear", "cubic"]
 
 DOMAINS: tuple[str, ...] = get_args(Domain)
 _INTERPOLATIONS: tuple[str, ...] = get_args(Interpolation)
