@@ -10,6 +10,8 @@ from __future__ import annotations
 import logging
 import math
 import re
+import shutil
+import subprocess
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -91,7 +93,8 @@ def assert_identical(python: RunResult, native: RunResult) -> None:
 
 
 def numpy_blas() -> bool:
-    return kernel.kernel_status().blas.startswith("numpy's")
+    """scipy's BLAS/LAPACK passed the bit-identity check against numpy (the usual case)."""
+    return "bit-identical to numpy" in kernel.kernel_status().blas
 
 
 # ---------------------------------------------------------------------------------------
@@ -237,9 +240,9 @@ def test_loop_with_two_tear_variables(tmp_path, build_dir, fmi: int) -> None:
 
 @pytest.fixture
 def plain_c(monkeypatch):
-    """The kernel without numpy's BLAS: its own sums and Gaussian elimination."""
+    """The kernel without BLAS/LAPACK: its own sums and Gaussian elimination."""
     kernel._load.cache_clear()
-    monkeypatch.setattr(kernel, "_numpy_blas", lambda: kernel._Blas(None, None, None, "plain C loops"))
+    monkeypatch.setattr(kernel, "_scipy_blas", lambda: kernel._Blas(None, None, None, "plain C loops"))
     yield
     kernel._load.cache_clear()
 
@@ -482,27 +485,111 @@ def test_unknown_engine(tmp_path, build_dir) -> None:
         simulate_wired(wired, POWER, grid, engine="fast")  # type: ignore[arg-type]
 
 
-def test_without_a_compiler(tmp_path, build_dir, monkeypatch) -> None:
+def test_without_a_compiler(tmp_path, build_dir, monkeypatch, caplog) -> None:
+    # a source checkout without an installed kernel (vib imported from a clone that was not
+    # pip-installed) and no compiler: "native" refuses, "auto" falls back to Python, saying why
     wired, grid = system(tmp_path, CHAIN, 2, POWER)  # FMUs resolved while cc is on PATH
     python = simulate_wired(wired, POWER, grid, engine="python")
     empty = tmp_path / "empty-bin"
     empty.mkdir()
     monkeypatch.delenv("CC", raising=False)
     monkeypatch.setenv("PATH", str(empty))
+    monkeypatch.setattr(kernel, "INSTALLED", tmp_path / "not-installed" / "libvib_kernel.so")
     monkeypatch.setattr(kernel, "kernel_dir", lambda: tmp_path / "kernel-cache")
-    with pytest.raises(VibError, match=r"the native kernel is not available: no C compiler found \(looked for "
-                       r"\$CC, cc, gcc, clang\)"):
-        kernel.load_kernel()
-    assert not kernel.kernel_status().available
-    with pytest.raises(VibError, match=r"engine 'native' cannot run chain: the native kernel is not available"):
-        simulate_wired(wired, POWER, grid, engine="native")
-    auto = simulate_wired(wired, POWER, grid)  # falls back to the Python path
-    np.testing.assert_array_equal(auto.values, python.values)
+    kernel._load.cache_clear()
+    try:
+        with pytest.raises(VibError, match=r"the native kernel is not available: no C compiler found "
+                           r"\(looked for \$CC, the compiler Python was built with, cc, gcc, clang\)"):
+            kernel.load_kernel()
+        assert not kernel.kernel_status().available
+        with pytest.raises(VibError, match=r"engine 'native' cannot run chain: the native kernel is not available"):
+            simulate_wired(wired, POWER, grid, engine="native")
+        with caplog.at_level(logging.INFO, logger="vib"):
+            auto = simulate_wired(wired, POWER, grid)  # falls back to the Python path
+        assert "chain: running on the Python engine: the native kernel is not available: no C compiler" in caplog.text
+        assert auto.engine["name"] == "python" and "no C compiler" in auto.engine["fallback"]
+        np.testing.assert_array_equal(auto.values, python.values)
+    finally:
+        kernel._load.cache_clear()
 
 
-def test_kernel_is_cached_by_source_hash(tmp_path) -> None:
+def test_fallback_compile_is_cached_by_source_digest(tmp_path) -> None:
     first = kernel.build_kernel(tmp_path)
     mtime = first.stat().st_mtime_ns
     assert first.parent.parent == tmp_path and first.name == "libvib_kernel.so"
+    assert first.parent.name == kernel._build.source_digest()[:16]
     assert kernel.build_kernel(tmp_path) == first
     assert first.stat().st_mtime_ns == mtime  # not rebuilt
+
+
+def test_a_stale_installed_kernel_is_not_used(tmp_path, monkeypatch, caplog) -> None:
+    # pip install -e . built the library; then vib_kernel.c was edited: the library's embedded
+    # source digest no longer matches, so the current source is compiled on first use
+    stale = tmp_path / "installed" / "libvib_kernel.so"
+    stale.parent.mkdir()
+    shutil.copyfile(kernel.build_kernel(tmp_path / "a"), stale)  # its digest: the current source
+    monkeypatch.setattr(kernel, "INSTALLED", stale)
+    kernel._load.cache_clear()
+    try:
+        assert kernel.load_kernel(tmp_path / "cache").origin == "installed"
+        kernel._load.cache_clear()
+        monkeypatch.setattr(kernel._build, "source_digest", lambda: "0" * 64)
+        with caplog.at_level(logging.INFO, logger="vib.kernel"):
+            k = kernel.load_kernel(tmp_path / "cache")
+        assert k.origin == "compiled on first use"
+        assert k.library == (tmp_path / "cache" / ("0" * 16) / "libvib_kernel.so").resolve()
+        assert "was built from another version of vib_kernel.c" in caplog.text
+    finally:
+        kernel._load.cache_clear()
+
+
+def test_the_kernel_compiles_without_warnings(tmp_path) -> None:
+    # the user's build uses portable flags only; our own build treats every warning as an error
+    from vib._kernel import build
+
+    out = tmp_path / "libvib_kernel.so"
+    command = build.compile_library(out, warnings_as_errors=True)
+    assert "-Werror" in command and out.is_file()
+
+
+def test_the_fmi_declarations_match_the_standard_headers(tmp_path) -> None:
+    # vk_fmi.h declares the six FMI functions the kernel calls (the kernel is built without
+    # the FMI headers); assigning fmpy's official function types to them compiles without an
+    # incompatible-pointer warning only if every parameter type is the same
+    from vib._kernel import build
+    from vib.fmu_build import fmpy_headers
+
+    src = tmp_path / "compat.c"
+    src.write_text(
+        '#include "fmi2FunctionTypes.h"\n#include "fmi3FunctionTypes.h"\n'
+        "#define VK_FMI2_STATUS fmi2Status\n#define VK_FMI3_STATUS fmi3Status\n"
+        '#include "vk_fmi.h"\n'
+        '_Static_assert(sizeof(fmi2Status) == sizeof(int) && sizeof(fmi3Status) == sizeof(int), "status");\n'
+        '_Static_assert(fmi2Error == 3 && fmi3Error == 3, "status values");\n'
+        "fmi2SetRealTYPE *a1; fmi2GetRealTYPE *a2; fmi2DoStepTYPE *a3;\n"
+        "fmi3SetFloat64TYPE *a4; fmi3GetFloat64TYPE *a5; fmi3DoStepTYPE *a6;\n"
+        "vk_fmi2_set_real *b1; vk_fmi2_get_real *b2; vk_fmi2_do_step *b3;\n"
+        "vk_fmi3_set_float64 *b4; vk_fmi3_get_float64 *b5; vk_fmi3_do_step *b6;\n"
+        "void vk_compat(void) { b1 = a1; b2 = a2; b3 = a3; b4 = a4; b5 = a5; b6 = a6; }\n"
+    )
+    done = subprocess.run(
+        [*build.find_compiler(), "-std=c11", "-Wall", "-Wextra", "-Werror", "-c", str(src),
+         f"-I{fmpy_headers()}", f"-I{build.HERE}", "-o", str(tmp_path / "compat.o")],
+        capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    # and the check bites: a wrong declaration is an error
+    src.write_text(src.read_text().replace("b6 = a6;", "b6 = a3;"))
+    done = subprocess.run(
+        [*build.find_compiler(), "-std=c11", "-Werror", "-c", str(src), f"-I{fmpy_headers()}",
+         f"-I{build.HERE}", "-o", str(tmp_path / "compat.o")], capture_output=True, text=True, check=False)
+    assert done.returncode != 0 and "incompatible" in done.stderr
+
+
+def test_blas_comes_from_scipy_capsules_and_is_in_the_provenance(tmp_path, build_dir) -> None:
+    blas = kernel._scipy_blas()
+    assert blas.source.startswith("scipy.linalg.cython_blas/cython_lapack capsules (")
+    assert blas.ddot is not None and blas.dgesv is not None  # the routines numpy uses, here
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    native = simulate_wired(wired, POWER, grid, engine="native")
+    assert native.engine == {"name": "native", "kernel": kernel.load_kernel().origin,
+                             "blas": blas.source}

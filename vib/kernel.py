@@ -13,13 +13,14 @@ path raises.
 operation by operation (compiled with ``-ffp-contract=off``), so results are **bit-identical**
 to the Python path: transfers, nodes, exchanges and the loop solver's arithmetic are the same
 IEEE operations in the same order. numpy's ``coef @ values`` (node sums, ``dx @ dx``),
-``jac @ dx`` and ``np.linalg.solve`` run in numpy's BLAS/LAPACK; the kernel calls the same
-``cblas_ddot`` / ``cblas_dgemv`` / ``dgesv`` when it finds them in numpy's bundled OpenBLAS and
-they pass a bit-identity self-check against numpy (:func:`kernel_status` reports which).
-Without them it uses plain loops (sequential sums, Gaussian elimination with partial
-pivoting); results then differ from the Python path by rounding only: node sums by a few ulp
-of the sum of |terms|, loop solutions by at most the loop tolerance ``atol + rtol*|x|`` (both
-solutions satisfy it), propagated through the FMUs.
+``jac @ dx`` and ``np.linalg.solve`` run in BLAS/LAPACK; the kernel calls ``ddot``, ``dgemv``
+and ``dgesv`` from the C functions scipy exports as capsules
+(``scipy.linalg.cython_blas.__pyx_capi__``, ``cython_lapack``), each kept only when it passes
+a bit-identity self-check against numpy (:func:`kernel_status` and the run's provenance,
+``engine.blas``, say which). Without them it uses plain loops (sequential sums, Gaussian
+elimination with partial pivoting); results then differ from the Python path by rounding
+only: node sums by a few ulp of the sum of |terms|, loop solutions by at most the loop
+tolerance ``atol + rtol*|x|`` (both solutions satisfy it), propagated through the FMUs.
 
 Engine choice (``simulate_wired(..., engine=...)``):
 
@@ -31,22 +32,22 @@ Engine choice (``simulate_wired(..., engine=...)``):
   time into it before every FMU call) and the kernel compiles; else Python. With another tracker the Python path is used because the kernel does
   not update Python objects per FMU call (a crash report would name the wrong instance).
 
-The kernel is compiled at first use with the machine's C compiler and fmpy's FMI headers
-(the same machinery as the reference FMUs, :mod:`vib.fmu_build`) into
-``<build dir>/kernel/<source hash>/``, written atomically; no compiler means the Python path
-under ``"auto"`` and a clear error under ``"native"``.
+The kernel is compiled when vib is installed: the build hook (``hatch_build.py``) runs
+``vib/_kernel/build.py`` with the C compiler Python was built with (or ``$CC``) and puts
+``libvib_kernel.so`` into the wheel, or next to its source for ``pip install -e .``
+(:data:`INSTALLED`). Only a source checkout without a library of its current source (vib
+imported from a clone that was not installed, or the C source edited since) compiles it on
+first use, with the same compiler and flags, into ``<build dir>/kernel/<source digest>/``
+(an INFO log says so). Neither a library nor a compiler: the Python path under ``"auto"``
+(an INFO log names the reason) and a clear error under ``"native"``.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
-import json
 import logging
 import shlex
-import subprocess
-import tempfile
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -56,14 +57,14 @@ from typing import Any, cast
 import numpy as np
 import numpy.typing as npt
 
+from vib._kernel import build as _build
 from vib.errors import (
     AlgebraicLoopError,
-    FMUBuildError,
     TerminationRequested,
     VibError,
 )
-from vib.fileio import atomic_write_bytes
 from vib.fmu import FMUComponent
+from vib.fmu_build import default_build_dir
 from vib.graph import Exchange, Loop, NodeSum, Transfer, WiredSystem
 from vib.record import RunResult
 from vib.stepping import (
@@ -86,23 +87,9 @@ _log = logging.getLogger(__name__)
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
-_SOURCE = Path(__file__).resolve().parent / "_kernel" / "vib_kernel.c"
-_LIBRARY = "libvib_kernel.so"
-_COMPONENT = "vib_kernel"  # the component named in build errors
-_FLAGS = (
-    "-std=c99",
-    "-O2",
-    "-fPIC",
-    "-shared",
-    "-fvisibility=hidden",
-    "-ffp-contract=off",  # numpy rounds a*x + b twice: no fused multiply-add
-    "-fno-fast-math",
-    "-Wall",
-    "-Wextra",
-    "-Wpedantic",
-    "-Werror",
-)
-_ABI_VERSION = 4
+INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
+"""Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
+_ABI_VERSION = 5
 _OP_WIDTH = 6
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -148,64 +135,36 @@ class _System(ctypes.Structure):
 
 
 # ---------------------------------------------------------------------------------------
-# building and loading
-
-
-def _source_hash() -> str:
-    """Hash of what determines the library: source, flags, fmpy's FMI headers."""
-    from vib.fmu_build import fmpy_headers
-
-    digest = hashlib.sha256()
-    digest.update(json.dumps(list(_FLAGS)).encode() + b"\0")
-    digest.update(_SOURCE.read_bytes() + b"\0")
-    for header in ("fmi2FunctionTypes.h", "fmi2TypesPlatform.h", "fmi3FunctionTypes.h",
-                   "fmi3PlatformTypes.h"):
-        digest.update((fmpy_headers() / header).read_bytes() + b"\0")
-    return digest.hexdigest()
+# locating and loading
 
 
 def kernel_dir() -> Path:
-    """Folder holding the compiled kernels: ``<build dir>/kernel`` (see :mod:`vib.fmu_build`)."""
-    from vib.fmu_build import default_build_dir
-
+    """Folder of the fallback kernels compiled on first use: ``<build dir>/kernel``."""
     return default_build_dir() / "kernel"
 
 
 def build_kernel(out_dir: Path | None = None) -> Path:
-    """Return the compiled kernel, compiling it when its source hash has no library yet.
+    """Return a kernel compiled from the current source, compiling it if needed (fallback).
 
-    Parameters
-    ----------
-    out_dir
-        Cache folder (default :func:`kernel_dir`); the library goes to
-        ``out_dir/<source hash>/libvib_kernel.so``, written atomically.
+    ``pip install`` puts the kernel next to its source (:data:`INSTALLED`); this compiles the
+    source into ``out_dir/<source digest>/`` for a checkout that has no library of its current
+    source, with the same compiler and flags as the install (``vib/_kernel/build.py``).
 
     Raises
     ------
-    FMUBuildError
-        No C compiler (and no library compiled before), or a compile error (stderr included).
+    VibError
+        No C compiler, or a compile error (the compiler's output included).
     """
-    from vib.fmu_build import find_compiler, fmpy_headers
-
-    root = (out_dir if out_dir is not None else kernel_dir()) / _source_hash()[:16]
-    target = root / _LIBRARY
+    target = ((out_dir if out_dir is not None else kernel_dir()) / _build.source_digest()[:16]
+              / _build.library_name())
     if target.is_file():
         return target
-    compiler = find_compiler(_COMPONENT)
-    with tempfile.TemporaryDirectory(prefix="vib-kernel-") as work:
-        tmp = Path(work) / _LIBRARY
-        command = [*compiler, *_FLAGS, f"-I{fmpy_headers()}", str(_SOURCE), "-o", str(tmp), "-lm"]
-        _log.info("compiling the native stepping kernel: %s", shlex.join(command))
-        try:
-            result = subprocess.run(command, capture_output=True, text=True, check=False)
-        except OSError as e:
-            msg = f"cannot run the C compiler {compiler[0]!r}: {e}"
-            raise FMUBuildError(_COMPONENT, msg) from e
-        if result.returncode != 0:
-            detail = (result.stderr or result.stdout).strip()
-            msg = f"compilation failed (exit code {result.returncode}):\n{detail}"
-            raise FMUBuildError(_COMPONENT, msg)
-        atomic_write_bytes(target, tmp.read_bytes(), executable=True)
+    try:
+        command = _build.compile_library(target)
+    except _build.KernelBuildError as e:
+        msg = f"the native kernel is not available: {e}"
+        raise VibError(msg) from e
+    _log.info("compiled the native stepping kernel: %s", shlex.join(command))
     return target
 
 
@@ -223,6 +182,7 @@ class Kernel:
     """The loaded kernel library and the BLAS routines it will call."""
 
     library: Path
+    origin: str  # "installed" or "compiled on first use"
     run: Any  # ctypes function vk_run
     blas: _Blas
 
@@ -234,46 +194,37 @@ class KernelStatus:
     Attributes
     ----------
     available
-        The kernel compiled and loaded.
+        The kernel is installed (or compiled) and loaded.
     reason
         Why not, when ``available`` is false.
     library
-        The compiled library.
+        The kernel library.
     blas
-        Which BLAS/LAPACK routines the kernel uses, e.g. ``"numpy's scipy_openblas64_
-        (ddot, dgemv, dgesv): bit-identical"``, or ``"plain C loops"``.
+        Which BLAS/LAPACK routines the kernel uses, e.g. ``"scipy.linalg.cython_blas/
+        cython_lapack capsules (ddot, dgemv, dgesv, 1x1 inline; bit-identical to numpy)"``,
+        or ``"plain C loops (...)"``.
+    origin
+        ``"installed"`` (built by ``pip install``) or ``"compiled on first use"``.
     """
 
     available: bool
     reason: str
     library: Path | None
     blas: str
+    origin: str = ""
 
 
-def _blas_candidates() -> list[Path]:
-    import numpy
-
-    found: list[Path] = []
-    libs = Path(numpy.__file__).resolve().parent.parent / "numpy.libs"
-    if libs.is_dir():
-        found += sorted(p for p in libs.iterdir() if "openblas" in p.name.lower())
-    try:
-        maps = Path("/proc/self/maps").read_text()
-    except OSError:
-        maps = ""
-    for line in maps.splitlines():
-        path = line.split()[-1] if line.split() else ""
-        if "openblas" in path.lower() and path.startswith("/") and Path(path) not in found:
-            found.append(Path(path))
-    return found
+_ci = ctypes.c_int
 
 
 def _self_check_ddot(fn: Any) -> bool:
     rng = np.random.default_rng(1234)
+    one = _ci(1)
     for n in range(1, 41):
         x = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
         y = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
-        got = 0.0 + fn(n, x.ctypes.data, 1, y.ctypes.data, 1)
+        got = 0.0 + fn(ctypes.byref(_ci(n)), x.ctypes.data, ctypes.byref(one), y.ctypes.data,
+                       ctypes.byref(one))
         if got != float(x @ y):
             return False
     return True
@@ -281,11 +232,15 @@ def _self_check_ddot(fn: Any) -> bool:
 
 def _self_check_dgemv(fn: Any) -> bool:
     rng = np.random.default_rng(4321)
+    one, alpha, beta = _ci(1), _f64(1.0), _f64(0.0)
     for n in range(2, 9):
         a = rng.normal(size=(n, n))
         v = rng.normal(size=n)
         out = np.empty(n)
-        fn(102, 112, n, n, 1.0, a.ctypes.data, n, v.ctypes.data, 1, 0.0, out.ctypes.data, 1)
+        nn = _ci(n)
+        fn(ctypes.c_char_p(b"T"), ctypes.byref(nn), ctypes.byref(nn), ctypes.byref(alpha),
+           a.ctypes.data, ctypes.byref(nn), v.ctypes.data, ctypes.byref(one), ctypes.byref(beta),
+           out.ctypes.data, ctypes.byref(one))
         if not np.array_equal(out, a @ v):
             return False
     return True
@@ -298,10 +253,10 @@ def _self_check_dgesv(fn: Any) -> bool:
         b = rng.normal(size=n)
         af = np.asfortranarray(a).copy(order="F")
         x = b.copy()
-        ipiv = np.zeros(n, dtype=np.int64)
-        nn, nrhs, lda, ldb, info = (_i64(n), _i64(1), _i64(n), _i64(n), _i64(0))
-        fn(ctypes.byref(nn), ctypes.byref(nrhs), af.ctypes.data, ctypes.byref(lda), ipiv.ctypes.data,
-           x.ctypes.data, ctypes.byref(ldb), ctypes.byref(info))
+        ipiv = np.zeros(n, dtype=np.intc)
+        nn, nrhs, info = _ci(n), _ci(1), _ci(0)
+        fn(ctypes.byref(nn), ctypes.byref(nrhs), af.ctypes.data, ctypes.byref(nn), ipiv.ctypes.data,
+           x.ctypes.data, ctypes.byref(nn), ctypes.byref(info))
         if info.value != 0 or not np.array_equal(x, np.linalg.solve(a, b)):
             return False
     return True
@@ -322,57 +277,51 @@ def _self_check_scalar() -> bool:
     return True
 
 
+_capsule_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
+    ("PyCapsule_GetName", ctypes.pythonapi))
+_capsule_pointer = ctypes.PYFUNCTYPE(_p, ctypes.py_object, ctypes.c_char_p)(
+    ("PyCapsule_GetPointer", ctypes.pythonapi))
+
+
+def _capsule_address(module: Any, name: str) -> int:
+    """The C function a Cython module exports in ``__pyx_capi__[name]`` (a PyCapsule)."""
+    capsule = module.__pyx_capi__[name]
+    return cast(int, _capsule_pointer(capsule, _capsule_name(capsule)))
+
+
 @functools.lru_cache(maxsize=1)
-def _numpy_blas() -> _Blas:
-    """numpy's own ILP64 BLAS/LAPACK routines, each kept only if it reproduces numpy exactly."""
-    ddot_t = ctypes.CFUNCTYPE(_f64, _i64, _p, _i64, _p, _i64)
-    dgemv_t = ctypes.CFUNCTYPE(None, ctypes.c_int, ctypes.c_int, _i64, _i64, _f64, _p, _i64, _p,
-                               _i64, _f64, _p, _i64)
-    dgesv_t = ctypes.CFUNCTYPE(None, _p, _p, _p, _p, _p, _p, _p, _p)
-    for path in _blas_candidates():
-        try:
-            lib = ctypes.CDLL(str(path))
-        except OSError:
-            continue
-        for prefix, suffix in (("scipy_", "64_"), ("", "64_")):
-            try:
-                # a symbol that resolves is never NULL, so each address is an int
-                addrs = {
-                    name: cast(int, ctypes.cast(getattr(lib, f"{prefix}{sym}{suffix}"), _p).value)
-                    for name, sym in (("ddot", "cblas_ddot"), ("dgemv", "cblas_dgemv"), ("dgesv", "dgesv_"))
-                }
-            except AttributeError:
-                continue
-            ok = {
-                "ddot": _self_check_ddot(ddot_t(addrs["ddot"])),
-                "dgemv": _self_check_dgemv(dgemv_t(addrs["dgemv"])),
-                "dgesv": _self_check_dgesv(dgesv_t(addrs["dgesv"])),
-            }
-            if not any(ok.values()):
-                continue
-            kept = [n for n, good in ok.items() if good]
-            scalar = ok["ddot"] and ok["dgesv"] and _self_check_scalar()
-            if scalar:
-                kept.append("1x1 inline")
-            source = f"numpy's {path.name} ({', '.join(kept)}; bit-identical to numpy)"
-            return _Blas(
-                addrs["ddot"] if ok["ddot"] else None,
-                addrs["dgemv"] if ok["dgemv"] else None,
-                addrs["dgesv"] if ok["dgesv"] else None,
-                source,
-                scalar,
-            )
-    return _Blas(None, None, None, "plain C loops (numpy's BLAS not found)")
-
-
-@functools.lru_cache(maxsize=4)
-def _load(out_dir: Path) -> Kernel:
+def _scipy_blas() -> _Blas:
+    """scipy's exported BLAS/LAPACK (Fortran interface, LP64), each kept only if it
+    reproduces numpy's own ``x @ y``, ``A @ v`` and ``np.linalg.solve`` exactly."""
     try:
-        library = build_kernel(out_dir)
-    except FMUBuildError as e:
-        detail = str(e).removeprefix(f"building FMU '{e.component}': ")
-        msg = f"the native kernel is not available: {detail}"
-        raise VibError(msg) from e
+        from scipy.linalg import cython_blas, cython_lapack
+
+        addrs = {"ddot": _capsule_address(cython_blas, "ddot"),
+                 "dgemv": _capsule_address(cython_blas, "dgemv"),
+                 "dgesv": _capsule_address(cython_lapack, "dgesv")}
+    except (ImportError, AttributeError, KeyError, ValueError) as e:
+        return _Blas(None, None, None, f"plain C loops (scipy's BLAS/LAPACK capsules: {e})")
+    ddot_t = ctypes.CFUNCTYPE(_f64, _p, _p, _p, _p, _p)
+    dgemv_t = ctypes.CFUNCTYPE(None, _p, _p, _p, _p, _p, _p, _p, _p, _p, _p, _p)
+    dgesv_t = ctypes.CFUNCTYPE(None, _p, _p, _p, _p, _p, _p, _p, _p)
+    ok = {"ddot": _self_check_ddot(ddot_t(addrs["ddot"])),
+          "dgemv": _self_check_dgemv(dgemv_t(addrs["dgemv"])),
+          "dgesv": _self_check_dgesv(dgesv_t(addrs["dgesv"]))}
+    if not any(ok.values()):
+        return _Blas(None, None, None,
+                     "plain C loops (scipy's BLAS/LAPACK differ from numpy's in the last bits)")
+    kept = [n for n, good in ok.items() if good]
+    scalar = ok["ddot"] and ok["dgesv"] and _self_check_scalar()
+    if scalar:
+        kept.append("1x1 inline")
+    source = (f"scipy.linalg.cython_blas/cython_lapack capsules ({', '.join(kept)}; "
+              "bit-identical to numpy)")
+    return _Blas(addrs["ddot"] if ok["ddot"] else None, addrs["dgemv"] if ok["dgemv"] else None,
+                 addrs["dgesv"] if ok["dgesv"] else None, source, scalar)
+
+
+def _open(library: Path) -> Any:
+    """Load a kernel library and check that it matches this module (ABI, struct size)."""
     try:
         lib = ctypes.CDLL(str(library))
     except OSError as e:
@@ -380,39 +329,66 @@ def _load(out_dir: Path) -> Kernel:
         raise VibError(msg) from e
     lib.vk_abi_version.restype = _i64
     lib.vk_sizeof_system.restype = _i64
+    lib.vk_source_digest.restype = ctypes.c_char_p
     if lib.vk_abi_version() != _ABI_VERSION or lib.vk_sizeof_system() != ctypes.sizeof(_System):
         msg = (f"the native kernel is not available: {library} has ABI {lib.vk_abi_version()} / "
                f"{lib.vk_sizeof_system()} bytes, expected {_ABI_VERSION} / {ctypes.sizeof(_System)}")
         raise VibError(msg)
+    return lib
+
+
+def _installed() -> tuple[Any, str] | None:
+    """The library ``pip install`` built, if it was built from the source beside it."""
+    if not INSTALLED.is_file():
+        _log.info("no native kernel was built at install time (%s); compiling it on first use "
+                  "(pip install -e . builds it once)", INSTALLED)
+        return None
+    lib = _open(INSTALLED)
+    if _build.SOURCE.is_file() and lib.vk_source_digest().decode() != _build.source_digest():
+        _log.info("%s was built from another version of %s (edited since pip install); "
+                  "compiling the current source on first use", INSTALLED, _build.SOURCE.name)
+        return None
+    return lib, "installed"
+
+
+@functools.lru_cache(maxsize=4)
+def _load(out_dir: Path) -> Kernel:
+    found = _installed()
+    if found is None:
+        library = build_kernel(out_dir)
+        lib, origin = _open(library), "compiled on first use"
+    else:
+        (lib, origin), library = found, INSTALLED
     run = lib.vk_run
     run.argtypes = [ctypes.POINTER(_System), _i64, _i64, _p, _i64, _i64]
     run.restype = _i64
-    return Kernel(library, run, _numpy_blas())
+    return Kernel(library, origin, run, _scipy_blas())
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
-    """Compile (first use) and load the kernel (cached per folder).
+    """Load the kernel: the one ``pip install`` built, else compile it on first use (cached).
 
     Parameters
     ----------
     out_dir
-        Cache folder of compiled kernels (default :func:`kernel_dir`).
+        Folder of kernels compiled on first use (default :func:`kernel_dir`).
 
     Raises
     ------
     VibError
-        No C compiler, a compile error, or a library that does not match this module.
+        No installed kernel and no C compiler, a compile error, or a library that does not
+        match this module.
     """
     return _load((out_dir if out_dir is not None else kernel_dir()).resolve())
 
 
 def kernel_status() -> KernelStatus:
-    """Whether the native engine is available here, and which BLAS it uses."""
+    """Whether the native engine is available here, which library, which BLAS."""
     try:
         k = load_kernel()
     except VibError as e:
         return KernelStatus(False, str(e), None, "")
-    return KernelStatus(True, "", k.library, k.blas.source)
+    return KernelStatus(True, "", k.library, k.blas.source, k.origin)
 
 
 # ---------------------------------------------------------------------------------------
@@ -588,7 +564,7 @@ class NativeEngine:
                    kernel.blas.source)
         result = _run(kernel, wired, profile, grid, components, decimation, progress, tracker)
         return replace(result, wall_time=_time.perf_counter() - wall0,
-                       engine={"name": "native", "blas": kernel.blas.source})
+                       engine={"name": "native", "kernel": kernel.origin, "blas": kernel.blas.source})
 
 
 def _run(
@@ -642,7 +618,7 @@ def _run(
     iterations = np.zeros(max(n_loops, 1), dtype=np.int64)
     residuals = np.zeros(max(n_loops, 1))
     work = np.zeros(plan.work_loop + plan.max_width + 8)
-    iwork = np.zeros(plan.max_tear + 1, dtype=np.int64)
+    iwork = np.zeros(plan.max_tear + 1, dtype=np.intc)
     fmi = np.array([c.info.major for c in components], dtype=np.int64)
     inst = (_p * len(components))(*[int(ctypes.cast(c._component, _p).value or 0) for c in components])
     set_fn = (_p * len(components))(*[ctypes.cast(c._set_real, _p).value for c in components])

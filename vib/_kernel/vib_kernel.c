@@ -13,11 +13,12 @@
  * does not halve, Broyden's rank-one update after every step, convergence when
  * |r_i| <= atol + rtol * max(|x_i|, |x_i + r_i|) for every i.
  *
- * Arithmetic is the same as numpy's, operation by operation: compile with
- * -ffp-contract=off (no fused multiply-add where numpy rounds twice). numpy's `coef @ v`,
- * `jac @ dx` and `np.linalg.solve` go through its BLAS/LAPACK (cblas_ddot, cblas_dgemv,
- * dgesv); when vib.kernel finds that library it passes the same routines here, and the
- * results are bit-identical; otherwise the plain loops below are used (documented tolerance).
+ * Arithmetic is the same as numpy's, operation by operation: no fused multiply-add where
+ * numpy rounds twice (-ffp-contract=off, or ISO C mode, or the pragma below). numpy's
+ * `coef @ v`, `jac @ dx` and `np.linalg.solve` go through BLAS/LAPACK (ddot, dgemv, dgesv);
+ * vib.kernel passes the same routines from scipy's exported capsules
+ * (scipy.linalg.cython_blas / cython_lapack) after checking that they reproduce numpy bit for
+ * bit; otherwise the plain loops below are used (documented tolerance).
  *
  * The first FMI status worse than Warning, a non-finite value or a loop failure stops the
  * run; vk_system.err tells Python where, so that it raises the usual VibError.
@@ -28,8 +29,11 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "fmi2FunctionTypes.h"
-#include "fmi3FunctionTypes.h"
+#include "vk_fmi.h"
+
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
 
 #if defined(_WIN32)
 #define VK_EXPORT __declspec(dllexport)
@@ -37,7 +41,12 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 4
+#define VK_ABI_VERSION 5
+
+/* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
+#ifndef VK_SOURCE_DIGEST
+#define VK_SOURCE_DIGEST ""
+#endif
 
 /* return codes (vk_error.code) */
 enum {
@@ -67,16 +76,13 @@ enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3
 
 typedef void (*vk_fn)(void);
 
-/* ILP64 BLAS / LAPACK as numpy's bundled OpenBLAS exports them */
-typedef double vk_ddot_t(int64_t n, const double *x, int64_t incx, const double *y, int64_t incy);
-typedef void vk_dgemv_t(int order, int trans, int64_t m, int64_t n, double alpha, const double *a,
-                        int64_t lda, const double *x, int64_t incx, double beta, double *y,
-                        int64_t incy);
-typedef void vk_dgesv_t(int64_t *n, int64_t *nrhs, double *a, int64_t *lda, int64_t *ipiv, double *b,
-                        int64_t *ldb, int64_t *info);
-
-#define VK_CBLAS_COL_MAJOR 102
-#define VK_CBLAS_TRANS 112
+/* BLAS / LAPACK with the Fortran (LP64) interface, as scipy.linalg.cython_blas and
+   cython_lapack export them */
+typedef double vk_ddot_t(int *n, double *x, int *incx, double *y, int *incy);
+typedef void vk_dgemv_t(char *trans, int *m, int *n, double *alpha, double *a, int *lda,
+                        double *x, int *incx, double *beta, double *y, int *incy);
+typedef void vk_dgesv_t(int *n, int *nrhs, double *a, int *lda, int *ipiv, double *b, int *ldb,
+                        int *info);
 
 /* Where the kernel is, for crash reports of an isolated child: vib.isolation.Tracker. */
 typedef struct vk_track {
@@ -125,7 +131,7 @@ typedef struct vk_system {
     int64_t *iterations;   /* per loop, at the last solve */
     double *residuals;     /* per loop, max |r| at the last solve */
     double *work;          /* scratch: >= 6*max_n + max_n*max_n + max exchange width */
-    int64_t *iwork;        /* scratch: >= max_n (pivots) */
+    int *iwork;            /* scratch: >= max_n (pivots) */
     double rtol;
     double atol;
     int64_t max_iter;
@@ -158,6 +164,7 @@ typedef struct vk_system {
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
 VK_EXPORT int64_t vk_sizeof_system(void) { return (int64_t)sizeof(vk_system); }
+VK_EXPORT const char *vk_source_digest(void) { return VK_SOURCE_DIGEST; }
 
 static int64_t fail_fmu(vk_system *s, int64_t code, int64_t k, int64_t op, int64_t comp,
                         int64_t function, int64_t status) {
@@ -195,9 +202,9 @@ static int64_t exchange(vk_system *s, const int64_t *op, int64_t opi, int64_t k,
         const int64_t *slots = s->idx + set_off;
         for (i = 0; i < n_set; i++) buf[i] = values[slots[i]];
         if (s->fmi[c] == 2) {
-            status = ((fmi2SetRealTYPE *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set, buf);
+            status = ((vk_fmi2_set_real *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set, buf);
         } else {
-            status = ((fmi3SetFloat64TYPE *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set,
+            status = ((vk_fmi3_set_float64 *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set,
                                                           buf, (size_t)n_set);
         }
         if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_SET, status);
@@ -205,9 +212,9 @@ static int64_t exchange(vk_system *s, const int64_t *op, int64_t opi, int64_t k,
     if (n_get > 0) {
         const int64_t *slots = s->idx + get_off;
         if (s->fmi[c] == 2) {
-            status = ((fmi2GetRealTYPE *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get, buf);
+            status = ((vk_fmi2_get_real *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get, buf);
         } else {
-            status = ((fmi3GetFloat64TYPE *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get,
+            status = ((vk_fmi3_get_float64 *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get,
                                                           buf, (size_t)n_get);
         }
         if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_GET, status);
@@ -237,7 +244,10 @@ static double dot(const vk_system *s, int64_t n, const double *x, const double *
     int64_t i;
     if (n <= 0) return 0.0;
     if (n == 1 && s->scalar_fast) return sum + x[0] * y[0];
-    if (s->ddot != NULL) return sum + ((vk_ddot_t *)s->ddot)(n, x, 1, y, 1);
+    if (s->ddot != NULL) {
+        int nn = (int)n, one = 1;
+        return sum + ((vk_ddot_t *)s->ddot)(&nn, (double *)x, &one, (double *)y, &one);
+    }
     for (i = 0; i < n; i++) sum += x[i] * y[i];
     return sum;
 }
@@ -368,7 +378,7 @@ static int newton_step(vk_system *s, const vk_loop *L, const double *r, double *
     }
     if (s->dgesv != NULL) {
         /* what np.linalg.solve does: a column-major copy, then LAPACK dgesv */
-        int64_t nn = n, nrhs = 1, lda = n, ldb = n, info = 0;
+        int nn = (int)n, nrhs = 1, lda = (int)n, ldb = (int)n, info = 0;
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++) a[i + j * n] = L->jac[i * n + j];
         for (i = 0; i < n; i++) dx[i] = -r[i];
@@ -421,8 +431,12 @@ static void mat_vec(const vk_system *s, int64_t n, const double *jac, const doub
         return;
     }
     if (s->dgemv != NULL) {
-        ((vk_dgemv_t *)s->dgemv)(VK_CBLAS_COL_MAJOR, VK_CBLAS_TRANS, n, n, 1.0, jac, n, v, 1, 0.0,
-                                 out, 1);
+        /* numpy's row-major jac @ v is the column-major transposed product */
+        char trans = 'T';
+        int nn = (int)n, one = 1;
+        double alpha = 1.0, beta = 0.0;
+        ((vk_dgemv_t *)s->dgemv)(&trans, &nn, &nn, &alpha, (double *)jac, &nn, (double *)v, &one,
+                                 &beta, out, &one);
         return;
     }
     for (i = 0; i < n; i++) {
@@ -535,11 +549,11 @@ static int64_t do_steps(vk_system *s, int64_t k) {
         int status;
         if (s->track) s->track->instance = c;
         if (s->fmi[c] == 2) {
-            status = ((fmi2DoStepTYPE *)s->step_fn[c])(s->inst[c], t, s->h, fmi2True);
+            status = ((vk_fmi2_do_step *)s->step_fn[c])(s->inst[c], t, s->h, 1);
         } else {
-            fmi3Boolean event = fmi3False, terminate = fmi3False, early = fmi3False;
-            fmi3Float64 last = 0.0;
-            status = ((fmi3DoStepTYPE *)s->step_fn[c])(s->inst[c], t, s->h, fmi3True, &event,
+            bool event = false, terminate = false, early = false;
+            double last = 0.0;
+            status = ((vk_fmi3_do_step *)s->step_fn[c])(s->inst[c], t, s->h, true, &event,
                                                        &terminate, &early, &last);
             if (terminate) {
                 /* a termination request (with OK, Warning or Discard): the importer stops */
