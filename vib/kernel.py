@@ -89,8 +89,8 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 5
-_OP_WIDTH = 6
+_ABI_VERSION = 7
+_OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
 _FLAG_INIT = 1
@@ -124,7 +124,8 @@ class _System(ctypes.Structure):
         ("loop_has_jac", _p), ("iterations", _p), ("residuals", _p), ("work", _p), ("iwork", _p),
         ("rtol", _f64), ("atol", _f64), ("max_iter", _i64),
         ("ddot", _p), ("dgemv", _p), ("dgesv", _p), ("scalar_fast", _i64),
-        ("n_bind", _i64), ("bind_slots", _p),
+        ("n_bind", _i64), ("bind_slots", _p), ("n_xops", _i64), ("xops", _p),
+        ("maybe_nonfinite", _i64),
         ("n_rec", _i64), ("rec_k", _p), ("n_rec_slots", _i64), ("rec_slots", _p),
         ("rec_values", _p), ("rec_iterations", _p), ("rec_residuals", _p),
         ("n_nodes", _i64), ("nodes", _p), ("rec_node_res", _p), ("rec_pos", _i64),
@@ -185,6 +186,8 @@ class Kernel:
     origin: str  # "installed" or "compiled on first use"
     run: Any  # ctypes function vk_run
     blas: _Blas
+    prepare: Any = None  # ctypes function vk_prepare
+    sizeof_xop: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -362,7 +365,11 @@ def _load(out_dir: Path) -> Kernel:
     run = lib.vk_run
     run.argtypes = [ctypes.POINTER(_System), _i64, _i64, _p, _i64, _i64]
     run.restype = _i64
-    return Kernel(library, origin, run, _scipy_blas())
+    prepare = lib.vk_prepare
+    prepare.argtypes = [ctypes.POINTER(_System)]
+    prepare.restype = None
+    lib.vk_sizeof_xop.restype = _i64
+    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()))
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -404,6 +411,7 @@ class _Plan:
         self.vrs: list[int] = []
         self.coef: list[float] = []
         self.max_width = 1
+        self.n_xops = 0
         loop_index = {id(lp): i for i, lp in enumerate(wired.loops)}
         self.components = components
         top = [*wired.schedule, *wired.late]
@@ -458,18 +466,20 @@ class _Plan:
             set_off = self._exchange_vrs(op, op.set_vars, op.set_slots)
             get_off = self._exchange_vrs(op, op.get_vars, op.get_slots)
             self.max_width = max(self.max_width, len(op.set_slots), len(op.get_slots))
-            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots)]
+            self.n_xops += 1
+            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots),
+                    self.n_xops - 1]
         if isinstance(op, Transfer):
             n = len(op.dst)
             dst = self._ints(op.dst)
             src = self._ints(op.src)
             self.max_width = max(self.max_width, n)
-            return [_OP_TRANSFER, n, dst, src, self._reals(op.a, op.b), 0]
+            return [_OP_TRANSFER, n, dst, src, self._reals(op.a, op.b), 0, 0]
         if isinstance(op, NodeSum):
             n = len(op.src)
             self.max_width = max(self.max_width, n)
-            return [_OP_NODESUM, int(op.dst), self._ints(op.src), n, self._reals(op.coef), 0]
-        return [_OP_LOOP, loop_index[id(op)], 0, 0, 0, 0]
+            return [_OP_NODESUM, int(op.dst), self._ints(op.src), n, self._reals(op.coef), 0, 0]
+        return [_OP_LOOP, loop_index[id(op)], 0, 0, 0, 0, 0]
 
 
 def _ptr(a: np.ndarray[Any, Any] | None) -> int | None:
@@ -647,6 +657,9 @@ def _run(
     s.scalar_fast = int(kernel.blas.scalar_fast)
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
+    xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)
+    s.n_xops = plan.n_xops
+    s.xops = ctypes.addressof(xops)
     s.n_rec = n_rec
     s.rec_k = _ptr(rec_k)
     s.n_rec_slots = len(slots)
@@ -658,6 +671,7 @@ def _run(
     s.rec_pos = 0
     s.t0, s.h, s.n_steps = grid.start, grid.step, n
     s.track = ctypes.addressof(tracker) if tracker is not None else None
+    kernel.prepare(ctypes.byref(s))
 
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks

@@ -148,8 +148,9 @@ def profile_inputs(
         else:
             out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
             done[key] = j
-    result: FloatArray = out * a + b
-    return result
+    out *= a  # a * value + b, in place
+    out += b
+    return out
 
 
 
@@ -193,12 +194,19 @@ def build_result(
 
     Slots hold values in the units their FMUs declare; the result holds SI (``a * raw + b``
     per column, from the units' definitions), with the SI unit names. Node residuals are
-    scaled to SI too.
+    scaled to SI too. ``raw`` is converted in place (each engine hands over its own array):
+    the same ``raw * a + b`` without two temporaries of the record's size.
     """
     a, b, units = wired.si_record()
-    values = raw * a + b
+    values = raw
+    if np.any(a != 1.0):  # x * 1.0 is x exactly: skipping it changes no bit
+        np.multiply(values, a, out=values)
+    np.add(values, b, out=values)
     node_a = np.array([abs(wired.slot_si[wired.node_slots[nm]][0]) if wired.slot_si else 1.0
                        for nm in wired.node_targets], dtype=np.float64)
+    times = np.asarray(rec_k).astype(np.float64)  # start + k * step, in place
+    times *= grid.step
+    times += grid.start
     term = None
     if terminated is not None:
         term = {
@@ -210,7 +218,7 @@ def build_result(
         _log.info("%s: %s; the run ends at t=%.6g s", wired.architecture.name, terminated, term["time"])
     return RunResult(
         architecture=wired.architecture,
-        time=grid.start + np.asarray(rec_k).astype(np.float64) * grid.step,
+        time=times,
         values=values,
         columns=tuple(wired.slot_names[int(s)] for s in wired.record_slots),
         units=units,

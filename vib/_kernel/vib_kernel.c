@@ -41,7 +41,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 5
+#define VK_ABI_VERSION 7
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -65,10 +65,11 @@ enum { VK_FN_SET = 0, VK_FN_GET = 1, VK_FN_STEP = 2 };
 /* operation kinds (first word of an op) */
 enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3 };
 
-#define VK_OP_WIDTH 6   /* EXCHANGE: kind comp set_off n_set get_off n_get
-                           TRANSFER: kind n dst_off src_off ab_off -
-                           NODESUM:  kind dst src_off n coef_off -
-                           LOOP:     kind loop - - - - */
+#define VK_OP_WIDTH 7   /* EXCHANGE: kind comp set_off n_set get_off n_get xop
+                           TRANSFER: kind n dst_off src_off ab_off - -
+                           NODESUM:  kind dst src_off n coef_off - -
+                           LOOP:     kind loop - - - - -
+                           xop: the exchange's index in vk_system.xops (vk_prepare) */
 #define VK_LOOP_WIDTH 7 /* n tear_off body_first body_count update_op vec_off jac_off */
 #define VK_NODE_WIDTH 4 /* node_slot dst_off n_targets ab_off */
 
@@ -89,6 +90,26 @@ typedef struct vk_track {
     int64_t instance;   /* component being called */
     double time;        /* communication point t_k */
 } vk_track;
+
+/* An exchange resolved once (vk_prepare): the instance, its functions, the value references
+ * and where the values are, so that the call reads one record. When the set (get) slots are
+ * consecutive the FMU reads (writes) values[] in place; else set_src (get_dst) is NULL and
+ * the values are copied through the scratch buffer. */
+typedef struct vk_xop {
+    void *inst;
+    vk_fn set_fn;
+    vk_fn get_fn;
+    const uint32_t *set_vr;
+    const uint32_t *get_vr;
+    const double *set_src;
+    double *get_dst;
+    const int64_t *set_slots;
+    const int64_t *get_slots;
+    int64_t n_set;
+    int64_t n_get;
+    int64_t comp;
+    int64_t fmi2;
+} vk_xop;
 
 typedef struct vk_error {
     int64_t code;
@@ -142,6 +163,11 @@ typedef struct vk_system {
     /* profile bindings */
     int64_t n_bind;
     const int64_t *bind_slots;
+    /* exchanges resolved by vk_prepare into a caller buffer of n_xops * vk_sizeof_xop() */
+    int64_t n_xops;
+    vk_xop *xops;
+    /* set when a value written at this point may be NaN or infinite (then checked exactly) */
+    int64_t maybe_nonfinite;
     /* recording */
     int64_t n_rec;
     const int64_t *rec_k;
@@ -165,6 +191,22 @@ typedef struct vk_system {
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
 VK_EXPORT int64_t vk_sizeof_system(void) { return (int64_t)sizeof(vk_system); }
 VK_EXPORT const char *vk_source_digest(void) { return VK_SOURCE_DIGEST; }
+VK_EXPORT int64_t vk_sizeof_xop(void) { return (int64_t)sizeof(vk_xop); }
+
+/* 1 when x is a NaN or an infinity (all exponent bits set), without a branch */
+static int64_t nonfinite(double x) {
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return (int64_t)((u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000));
+}
+
+static int consecutive(const int64_t *slots, int64_t n) {
+    int64_t i;
+    for (i = 1; i < n; i++) {
+        if (slots[i] != slots[0] + i) return 0;
+    }
+    return n > 0;
+}
 
 static int64_t fail_fmu(vk_system *s, int64_t code, int64_t k, int64_t op, int64_t comp,
                         int64_t function, int64_t status) {
@@ -190,37 +232,73 @@ static int64_t fail_loop(vk_system *s, int64_t code, int64_t k, int64_t op, int6
 /* ---------------------------------------------------------------------------------------
  * elementary operations */
 
-static int64_t exchange(vk_system *s, const int64_t *op, int64_t opi, int64_t k, double *buf) {
-    const int64_t c = op[1];
-    const int64_t set_off = op[2], n_set = op[3], get_off = op[4], n_get = op[5];
+static int64_t exchange(vk_system *s, const vk_xop *x, int64_t opi, int64_t k, double *buf) {
     double *values = s->values;
-    void *inst = s->inst[c];
-    int64_t i;
+    int64_t i, bad = 0;
     int status;
-    if (s->track) s->track->instance = c;
-    if (n_set > 0) {
-        const int64_t *slots = s->idx + set_off;
-        for (i = 0; i < n_set; i++) buf[i] = values[slots[i]];
-        if (s->fmi[c] == 2) {
-            status = ((vk_fmi2_set_real *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set, buf);
-        } else {
-            status = ((vk_fmi3_set_float64 *)s->set_fn[c])(inst, s->vrs + set_off, (size_t)n_set,
-                                                          buf, (size_t)n_set);
+    if (s->track) s->track->instance = x->comp;
+    if (x->n_set > 0) {
+        const double *in = x->set_src;
+        if (in == NULL) {
+            for (i = 0; i < x->n_set; i++) buf[i] = values[x->set_slots[i]];
+            in = buf;
         }
-        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_SET, status);
+        if (x->fmi2) {
+            status = ((vk_fmi2_set_real *)x->set_fn)(x->inst, x->set_vr, (size_t)x->n_set, in);
+        } else {
+            status = ((vk_fmi3_set_float64 *)x->set_fn)(x->inst, x->set_vr, (size_t)x->n_set, in,
+                                                        (size_t)x->n_set);
+        }
+        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, x->comp, VK_FN_SET, status);
     }
-    if (n_get > 0) {
-        const int64_t *slots = s->idx + get_off;
-        if (s->fmi[c] == 2) {
-            status = ((vk_fmi2_get_real *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get, buf);
+    if (x->n_get > 0) {
+        double *out = x->get_dst != NULL ? x->get_dst : buf;
+        if (x->fmi2) {
+            status = ((vk_fmi2_get_real *)x->get_fn)(x->inst, x->get_vr, (size_t)x->n_get, out);
         } else {
-            status = ((vk_fmi3_get_float64 *)s->get_fn[c])(inst, s->vrs + get_off, (size_t)n_get,
-                                                          buf, (size_t)n_get);
+            status = ((vk_fmi3_get_float64 *)x->get_fn)(x->inst, x->get_vr, (size_t)x->n_get, out,
+                                                        (size_t)x->n_get);
         }
-        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, c, VK_FN_GET, status);
-        for (i = 0; i < n_get; i++) values[slots[i]] = buf[i];
+        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, x->comp, VK_FN_GET, status);
+        for (i = 0; i < x->n_get; i++) bad |= nonfinite(out[i]);
+        if (x->get_dst == NULL) {
+            for (i = 0; i < x->n_get; i++) values[x->get_slots[i]] = buf[i];
+        }
+        s->maybe_nonfinite |= bad;
     }
     return VK_OK;
+}
+
+/* Resolve every exchange op into s->xops (once per run, after the arrays are in place). */
+VK_EXPORT void vk_prepare(vk_system *s) {
+    int64_t j, n = 0;
+    const int64_t total = s->n_sched + s->n_late;
+    int64_t count = total;
+    for (j = 0; j < s->n_loops; j++) {
+        const int64_t *d = s->loops + j * VK_LOOP_WIDTH;
+        if (d[2] + d[3] > count) count = d[2] + d[3];
+        if (d[4] + 1 > count) count = d[4] + 1;
+    }
+    for (j = 0; j < count && n < s->n_xops; j++) {
+        const int64_t *op = s->ops + j * VK_OP_WIDTH;
+        vk_xop *x;
+        if (op[0] != VK_OP_EXCHANGE) continue;
+        x = s->xops + op[6];
+        x->comp = op[1];
+        x->fmi2 = s->fmi[op[1]] == 2;
+        x->inst = s->inst[op[1]];
+        x->set_fn = s->set_fn[op[1]];
+        x->get_fn = s->get_fn[op[1]];
+        x->n_set = op[3];
+        x->n_get = op[5];
+        x->set_vr = s->vrs + op[2];
+        x->get_vr = s->vrs + op[4];
+        x->set_slots = s->idx + op[2];
+        x->get_slots = s->idx + op[4];
+        x->set_src = consecutive(x->set_slots, x->n_set) ? s->values + x->set_slots[0] : NULL;
+        x->get_dst = consecutive(x->get_slots, x->n_get) ? s->values + x->get_slots[0] : NULL;
+        n++;
+    }
 }
 
 /* values[dst] = a * values[src] + b, all right-hand sides first (numpy semantics) */
@@ -230,12 +308,19 @@ static void transfer(vk_system *s, const int64_t *op, double *buf) {
     const double *a = s->coef + op[4], *b = a + n;
     double *values = s->values;
     int64_t i;
+    int64_t bad = 0;
     if (n == 1) {
-        values[dst[0]] = a[0] * values[src[0]] + b[0];
+        const double v = a[0] * values[src[0]] + b[0];
+        values[dst[0]] = v;
+        s->maybe_nonfinite |= nonfinite(v);
         return;
     }
     for (i = 0; i < n; i++) buf[i] = a[i] * values[src[i]] + b[i];
-    for (i = 0; i < n; i++) values[dst[i]] = buf[i];
+    for (i = 0; i < n; i++) {
+        values[dst[i]] = buf[i];
+        bad |= nonfinite(buf[i]);
+    }
+    s->maybe_nonfinite |= bad;
 }
 
 /* float(x @ y) as numpy computes it: 0.0 + cblas_ddot(n, x, 1, y, 1) */
@@ -256,8 +341,11 @@ static void node_sum(vk_system *s, const int64_t *op, double *buf) {
     const int64_t n = op[3];
     const int64_t *src = s->idx + op[2];
     int64_t i;
+    double v;
     for (i = 0; i < n; i++) buf[i] = s->values[src[i]];
-    s->values[op[1]] = dot(s, n, s->coef + op[4], buf);
+    v = dot(s, n, s->coef + op[4], buf);
+    s->values[op[1]] = v;
+    s->maybe_nonfinite |= nonfinite(v);
 }
 
 static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
@@ -269,7 +357,7 @@ static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, do
         int64_t rc;
         switch (op[0]) {
             case VK_OP_EXCHANGE:
-                rc = exchange(s, op, j, k, buf);
+                rc = exchange(s, s->xops + op[6], j, k, buf);
                 if (rc != VK_OK) return rc;
                 break;
             case VK_OP_TRANSFER:
@@ -306,7 +394,10 @@ static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double 
     const int64_t *src = s->idx + up[3];
     const double *a = s->coef + up[4], *b = a + up[1];
     int64_t i, rc;
-    for (i = 0; i < L->n; i++) s->values[L->tear[i]] = x[i];
+    for (i = 0; i < L->n; i++) {
+        s->values[L->tear[i]] = x[i];
+        s->maybe_nonfinite |= nonfinite(x[i]);
+    }
     rc = run_ops(s, L->body_first, L->body_count, k, L->buf);
     if (rc != VK_OK) return rc;
     for (i = 0; i < L->n; i++) {
@@ -542,6 +633,13 @@ static void record(vk_system *s) {
     s->rec_pos = row + 1;
 }
 
+/* every values[i] finite */
+static int all_finite(const double *values, int64_t n) {
+    int64_t i, bad = 0;
+    for (i = 0; i < n; i++) bad |= nonfinite(values[i]);
+    return bad == 0;
+}
+
 static int64_t do_steps(vk_system *s, int64_t k) {
     const double t = s->t0 + (double)k * s->h;
     int64_t c;
@@ -576,18 +674,23 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
     memset(&s->err, 0, sizeof s->err);
     for (k = k_begin; k < k_end; k++) {
         if (s->track) s->track->time = s->t0 + (double)k * s->h;
+        int64_t bad = 0;
         if (s->n_bind > 0) {
             const double *row = chunk + (k - chunk_k0) * s->n_bind;
-            for (i = 0; i < s->n_bind; i++) s->values[s->bind_slots[i]] = row[i];
+            for (i = 0; i < s->n_bind; i++) {
+                s->values[s->bind_slots[i]] = row[i];
+                bad |= nonfinite(row[i]);
+            }
         }
+        s->maybe_nonfinite = bad | (flags & VK_FLAG_INIT);
         rc = run_ops(s, 0, s->n_sched + s->n_late, k, buf);
         if (rc != VK_OK) return rc;
-        for (i = 0; i < s->n_slots; i++) {
-            if (!isfinite(s->values[i])) {
-                s->err.code = VK_NONFINITE;
-                s->err.step = k;
-                return VK_NONFINITE;
-            }
+        /* every written value was flagged as it was written (a loop's intermediate iterates
+           too); the exact check, of every slot as the Python path does, only if one was */
+        if (s->maybe_nonfinite && !all_finite(s->values, s->n_slots)) {
+            s->err.code = VK_NONFINITE;
+            s->err.step = k;
+            return VK_NONFINITE;
         }
         if (flags & VK_FLAG_INIT) continue;
         if (s->rec_pos < s->n_rec && s->rec_k[s->rec_pos] == k) record(s);
