@@ -15,7 +15,7 @@ VIB = Path(__file__).resolve().parents[1] / "vib"
 
 STAGE = {
     "errors": 0, "_forkserver_preload": 0, "fileio": 0,
-    "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1,
+    "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1, "check_cli": 1,
     "manifest": 2, "profile": 2,
     "fmu": 3,
     "roles": 4, "model_exchange": 4,

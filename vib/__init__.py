@@ -15,7 +15,10 @@ Public API (imported on first use, so ``import vib`` does no work)::
 from __future__ import annotations
 
 from importlib import import_module
-from typing import Any
+
+TYPE_CHECKING = False
+if TYPE_CHECKING:  # typing costs a third of ``vib --help``'s imports
+    from typing import Any
 
 __version__ = "0.1.0"
 

@@ -238,6 +238,27 @@ def inspect_archive(
         version; invalid model identifier; no binary for this platform.
     """
     path = Path(fmu)
+    try:
+        st = path.stat()
+    except OSError:
+        st = None
+    key = (str(path), st and (st.st_mtime_ns, st.st_size, st.st_ino), max_total_bytes, max_files, require_binary)
+    if st is not None and key in _INSPECTED:
+        return _INSPECTED[key]  # the same file, unchanged since it passed
+    info = _inspect(path, max_total_bytes, max_files, require_binary)
+    if st is not None:
+        if len(_INSPECTED) >= 1024:
+            _INSPECTED.clear()
+        _INSPECTED[key] = info
+    return info
+
+
+#: Archives that passed :func:`inspect_archive`, by (path, mtime, size, inode, limits): a
+#: study checks the same few FMUs for every component of every architecture it plans.
+_INSPECTED: dict[tuple[object, ...], ArchiveInfo] = {}
+
+
+def _inspect(path: Path, max_total_bytes: int, max_files: int, require_binary: bool) -> ArchiveInfo:
     if not path.is_file():
         raise FMULoadError(path, "file not found" if not path.exists() else "not a file")
     if not zipfile.is_zipfile(path):

@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from vib import check_cli
 from vib.archive import (
     DEFAULT_MAX_FILES,
     DEFAULT_MAX_TOTAL_BYTES,
@@ -61,6 +62,7 @@ from vib.archive import (
     inspect_archive,
     platform_name,
 )
+from vib.check_cli import DEFAULT_COMPARISON_STEPS, DEFAULT_TIMEOUT, DEFAULT_TOLERANCE
 from vib.errors import FMUCallError, FMULoadError, VibError
 from vib.fmu import ModelInfo, VariableInfo
 from vib.roles import (
@@ -71,10 +73,11 @@ from vib.roles import (
     Status,
     check_role,
     get_role,
-    role_names,
 )
 
 __all__ = [
+    "DEFAULT_COMPARISON_STEPS",
+    "DEFAULT_TIMEOUT",
     "DEFAULT_TOLERANCE",
     "CheckReport",
     "add_check_parser",
@@ -89,8 +92,6 @@ _log = logging.getLogger(__name__)
 #: Smoke run: communication step [s] and steps per operating point.
 SMOKE_STEP = 0.01
 SMOKE_STEPS = 10
-#: Default wall-clock limit per isolated smoke child [s].
-DEFAULT_TIMEOUT = 60.0
 _INSTANCE = "vib_check"
 
 _FEEDTHROUGH = "feedthrough (ModelStructure dependencies)"
@@ -768,11 +769,6 @@ def _smoke_checks(plan: _Plan, run: Callable[..., Any], group: str, probe: bool)
 # ---------------------------------------------------------------------------------------
 # Stage 6 (``--against-fmpy``): the FMU alone, stepped by vib and by fmpy.simulate_fmu
 
-#: Default tolerance of ``--against-fmpy``: |vib - fmpy| <= tol * max(1, |fmpy|) at every
-#: point (absolute below 1, relative above, in the unit vib records the output in).
-DEFAULT_TOLERANCE = 1e-12
-#: Steps of the comparison when neither ``--step`` nor the default experiment gives one.
-DEFAULT_COMPARISON_STEPS = 500
 _AGAINST = "against fmpy"
 _INSTANCE_ALONE = "fmu"
 
@@ -1338,61 +1334,6 @@ def check_command(args: argparse.Namespace) -> int:
     return report.exit_code
 
 
-def _positive_seconds(text: str) -> float:
-    """argparse type: a finite number of seconds > 0 (a usage error, exit 2, otherwise)."""
-    try:
-        value = float(text)
-    except ValueError:
-        msg = f"expected a number of seconds, got {text!r}"
-        raise argparse.ArgumentTypeError(msg) from None
-    if not (value > 0 and math.isfinite(value)):
-        msg = f"must be a finite number of seconds > 0, got {text}"
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
 def add_check_parser(subparsers: Any) -> None:
-    """Add the ``check`` subcommand to the CLI's subparsers (handler: :func:`check_command`)."""
-    p = subparsers.add_parser(
-        "check",
-        help="check a (supplier) FMU: archive, model description, binary, role contract, smoke run",
-        description="Check an FMU and print a conformance report. Exit code 0: conformant, "
-        "1: not conformant, 2: unusable input.",
-        epilog="roles: " + ", ".join(role_names()),
-    )
-    p.add_argument("fmu", type=Path, help="path to an .fmu file")
-    p.add_argument("--role", default=None, help="role contract to check against (see the list below)")
-    p.add_argument(
-        "--map", action="append", default=[], metavar="ROLE_VAR=FMU_VAR",
-        help="the FMU's name for a role variable (repeatable), e.g. --map V_bus=Vdc",
-    )
-    p.add_argument(
-        "--nominal", action="append", default=[], metavar="NAME=VALUE",
-        help="override a nominal value of the role in SI (repeatable), e.g. --nominal V_nom=540",
-    )
-    p.add_argument(
-        "--parameter", action="append", default=[], metavar="NAME=VALUE",
-        help="start value of an FMU parameter for the smoke run (repeatable)",
-    )
-    p.add_argument(
-        "--against-fmpy", action="store_true",
-        help="also simulate the FMU alone with vib and with fmpy.simulate_fmu and compare every output",
-    )
-    p.add_argument("--start", type=float, default=None, help="--against-fmpy: start time [s] (default: the FMU's default experiment, else 0)")
-    p.add_argument("--stop", type=float, default=None, help="--against-fmpy: stop time [s] (default: the FMU's default experiment, else start + 1)")
-    p.add_argument(
-        "--step", type=float, default=None,
-        help=f"--against-fmpy: communication step [s] (default: the default experiment's stepSize, else {DEFAULT_COMPARISON_STEPS} steps)",
-    )
-    p.add_argument(
-        "--tolerance", type=float, default=DEFAULT_TOLERANCE,
-        help=f"--against-fmpy: pass when |vib - fmpy| <= TOL * max(1, |fmpy|) at every point (default {DEFAULT_TOLERANCE:g})",
-    )
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
-    p.add_argument(
-        "--timeout", type=_positive_seconds, default=DEFAULT_TIMEOUT,
-        help=f"wall-clock limit per isolated process (binary probe, smoke run, --against-fmpy) [s] "
-        f"(default {DEFAULT_TIMEOUT:g})",
-    )
-    p.set_defaults(handler=check_command)
-
+    """Add the ``check`` subcommand (parser: :mod:`vib.check_cli`, handler: :func:`check_command`)."""
+    check_cli.add_check_parser(subparsers, check_command)

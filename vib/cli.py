@@ -6,9 +6,12 @@ Exit codes:
 * 1: a simulation ran and failed: an FMU crashed, hung past the time limit, exceeded the
   memory limit, returned an error status, produced NaN, or an algebraic loop did not
   converge (``vib run``), or at least one run of a study failed (``vib compare``);
-* 2: bad input: arguments out of range (checked before anything is simulated), an invalid
-  manifest, profile or FMU, an output folder that cannot be written, a study folder locked
-  by another study. One message on stderr, no traceback;
+* 2: bad input: argument values out of range or not numbers (checked before anything is
+  simulated), an invalid manifest, profile or FMU, an output folder that cannot be written,
+  a study folder locked by another study. One message on stderr, no traceback;
+* 64 (``EX_USAGE`` of sysexits.h): the command line does not parse: an unknown command or
+  option, a missing or extra argument, a value not among the choices (argparse's usage
+  message on stderr);
 * 130 / 143: interrupted by SIGINT (Ctrl-C) / stopped by SIGTERM; running children are
   killed and their temporary folders removed, finished runs of a study are kept.
 
@@ -17,36 +20,62 @@ Any other exception is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+# Start-up: ``vib --help``, ``vib <cmd> --help`` and usage errors import only what the parser
+# needs (argparse, pathlib); vib.errors (dataclasses, typing), logging, signal and every
+# command's modules are imported once a command runs (tests/test_startup.py).
 import argparse
-import contextlib
 import importlib
-import logging
 import math
 import os
-import signal
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
 from vib import __version__
-from vib.errors import (
-    AlgebraicLoopError,
-    FMUCallError,
-    FMUCrashError,
-    MemoryLimitError,
-    NonFiniteValueError,
-    RunTimeoutError,
-    VibError,
-)
 
-_log = logging.getLogger("vib")
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any
 
-#: What ends ``vib run`` with exit 1: the simulation ran and failed (not bad input).
-_RUN_FAILURES = (FMUCrashError, RunTimeoutError, MemoryLimitError, FMUCallError, NonFiniteValueError,
-                 AlgebraicLoopError)  # fmt: skip
+#: The exit code of a command line that does not parse (sysexits.h ``EX_USAGE``); bad
+#: values and bad input files exit 2.
+EX_USAGE = 64
+
+
+def _run_failures() -> tuple[type[Exception], ...]:
+    """What ends ``vib run`` with exit 1: the simulation ran and failed (not bad input)."""
+    from vib.errors import (
+        AlgebraicLoopError,
+        FMUCallError,
+        FMUCrashError,
+        MemoryLimitError,
+        NonFiniteValueError,
+        RunTimeoutError,
+    )
+
+    return (FMUCrashError, RunTimeoutError, MemoryLimitError, FMUCallError, NonFiniteValueError,
+            AlgebraicLoopError)  # fmt: skip
+
 
 Handler = Callable[[argparse.Namespace], int]
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with two exit codes: 2 for a refused value, :data:`EX_USAGE` for the rest.
+
+    A value that an argument's type refuses (``--step -1``, ``--workers two``: the type raised
+    while argparse converted it) is bad input, exit 2 like a bad file; a command line that
+    does not fit the grammar (unknown option, missing argument, invalid choice) is a usage
+    error. Subcommand parsers are of this class too (argparse makes them of the parent's).
+    """
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        converting = sys.exc_info()[1]
+        refused = converting is not None and isinstance(
+            converting.__context__, argparse.ArgumentTypeError | ValueError | TypeError
+        )
+        self.print_usage(sys.stderr)
+        self.exit(2 if refused else EX_USAGE, f"{self.prog}: error: {message}\n")
 
 #: The least ``--memory-limit`` [MB]. The limit caps the *growth* of a run's address space
 #: once it starts; mapping the libraries (lxml, the FMUs, the native kernel) takes several MB
@@ -160,6 +189,7 @@ def _not_a_point_manifest(path: Path) -> str | None:
     """What to say when ``vib validate`` is given a design space or a template, else None."""
     import re
 
+    from vib.errors import VibError
     from vib.manifest import read_yaml
 
     if path.suffix.lower() not in (".yaml", ".yml") or not path.is_file():
@@ -270,14 +300,17 @@ def run_child(
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vib.isolation import run_isolated
-    from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder
+    from vib.errors import VibError
+    from vib.isolation import run_isolated, start_children
 
     out = args.out or Path("runs") / Path(args.manifest).stem
     if args.start is not None and args.stop is not None and args.stop <= args.start:
         msg = f"--stop {args.stop:g} must be after --start {args.start:g}"
         raise VibError(msg)
+    start_children()  # the child's interpreter imports numpy, fmpy, ... while this one reads the manifest
+    from vib.manifest import load_architecture
+    from vib.record import check_run_folder, check_writable_folder
+
     check_run_folder(out, force=args.force)  # refuse before spending the simulation time
     check_writable_folder(out, "run folder")
     arch = load_architecture(args.manifest)
@@ -289,7 +322,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             run_child, arch, out, args.profile, args.force, (args.start, args.stop, args.step), args.engine,
             timeout=args.timeout, memory_limit_mb=args.memory_limit,
         )
-    except _RUN_FAILURES as e:
+    except _run_failures() as e:
         print(f"vib run: the run failed: {e}", file=sys.stderr)
         return 1
     if args.json:
@@ -330,6 +363,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         msg = "give one or more manifests, or --space SPACE"
         raise StudyError(msg)
     out = args.out
+    if not args.dry_run and args.scheduler is None and args.cluster is None:
+        from vib.isolation import start_children
+
+        start_children()  # the runs' interpreter starts its imports while the study is planned
     if not args.dry_run:
         from vib.record import check_writable_folder
 
@@ -387,22 +424,59 @@ def _cmd_plot_profile(args: argparse.Namespace) -> int:
     return 0
 
 
-#: Subcommands whose parsers live in heavy modules (vib.check reads FMUs through numpy and
-#: fmpy; vib.report is large): ``vib --help`` lists them with this help and imports nothing;
-#: their full parser is built only when the command is given (measured: ``vib --help`` went
-#: from importing numpy, fmpy and vib.report to vib.errors only).
+#: Subcommands whose parsers live in other modules: ``vib --help`` lists them with this help
+#: and imports nothing; their full parser is built only when the command is given. vib.check
+#: reads FMUs through numpy and fmpy, so its parser lives in the light vib.check_cli (``vib
+#: check --help`` imports neither); vib.report imports numpy, vib.ssp lxml and pydantic.
 _LAZY_COMMANDS = {
-    "check": ("vib.check", "add_check_parser",
+    "check": ("vib.cli", "_add_check_parser",
               "check a (supplier) FMU: archive, model description, binary, role contract, smoke run"),
     "report": ("vib.report", "add_report_parser",
                "write an HTML report with figures for a study or a run folder"),
-    "export-ssp": ("vib.ssp", "add_ssp_parser",
+    # its parser is below (vib.ssp imports lxml and pydantic: ``export-ssp --help`` needs neither)
+    "export-ssp": ("vib.cli", "add_ssp_parser",
                    "write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)"),
 }
 
 
+def _cmd_check(args: argparse.Namespace) -> int:
+    from vib.check import check_command
+
+    return check_command(args)
+
+
+def _add_check_parser(subparsers: Any) -> None:
+    from vib.check_cli import add_check_parser
+
+    add_check_parser(subparsers, _cmd_check)
+
+
+def _cmd_export_ssp(args: argparse.Namespace) -> int:
+    from vib.ssp import export_ssp
+
+    out = export_ssp(args.manifest, args.out, args.profile, force=args.force)
+    print(f"wrote {out}")
+    return 0
+
+
+def add_ssp_parser(subparsers: Any) -> None:
+    """Register ``vib export-ssp MANIFEST [--profile P] --out X.ssp [--force]``."""
+    p = subparsers.add_parser(
+        "export-ssp",
+        help="write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)",
+        description="Write an architecture as an SSP 1.0 archive: components, connections with "
+        "their transformations, parameters (SSV), the FMUs, nodes as generated summing FMUs and the "
+        "profile as a generated source FMU. See docs/ssp.md.",
+    )
+    p.add_argument("manifest", type=Path, help="architecture manifest (YAML)")
+    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
+    p.add_argument("--out", type=Path, required=True, help="the .ssp file to write")
+    p.add_argument("--force", action="store_true", help="overwrite an existing file")
+    p.set_defaults(handler=_cmd_export_ssp)
+
+
 def _parser(command: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vib",
         description="Virtual Iron Bird: co-simulate aircraft equipment FMUs and assess "
         "their non-propulsive power and fuel cost.",
@@ -514,8 +588,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _parser(next((w for w in words if not w.startswith("-")), None))
     try:
         args = parser.parse_args(argv)
-    except SystemExit as e:  # a usage error (exit 2, argparse printed it), --help, --version
-        return e.code if isinstance(e.code, int) else 2
+    except SystemExit as e:  # a usage error (64) or a refused value (2), printed; --help, --version (0)
+        return e.code if isinstance(e.code, int) else EX_USAGE
+    import contextlib
+    import logging
+    import signal
+
+    from vib.errors import VibError
+
     level = logging.DEBUG if args.verbose else logging.INFO
     logging.basicConfig(level=level, format="%(levelname)s %(name)s: %(message)s")
     handler: Handler = args.handler

@@ -88,7 +88,6 @@ from typing import Literal, get_args
 import numpy as np
 import numpy.typing as npt
 from numpy.typing import NDArray
-from scipy.interpolate import CubicSpline
 
 from vib.errors import CriteriaError
 
@@ -323,6 +322,9 @@ def _build(time: FloatArray, values: FloatArray, interpolation: str) -> _Interpo
         # trapezoid: the exact integral of the linear piece
         q = 0.5 * h * (values[:-1] + values[1:])
     else:
+        # imported here: a linear run (vib run's default) needs no scipy
+        from scipy.interpolate import CubicSpline
+
         c = CubicSpline(time, values, bc_type="not-a-knot").c
         coef = (c[0], c[1], c[2], c[3])
         q = _antiderivative_values(coef, None, h)

@@ -431,6 +431,38 @@ def _recorded_hash(path: Path) -> str | None:
     return value if isinstance(value, str) else None
 
 
+#: Reference FMUs found up to date in this process: (name, version, build dir, environment)
+#: -> (target, the files its check read, their stat stamps then). A design space of 39
+#: architectures x 37 components asks for the same few FMUs 1443 times; each later ask
+#: costs one ``stat`` per file instead of reading and hashing the sources again.
+_UP_TO_DATE: dict[tuple[str, int, str, tuple[str, ...]], tuple[Path, tuple[Path, ...], object]] = {}
+
+
+def _hash_inputs(src: Path, fmi_version: int, target: Path) -> tuple[Path, ...]:
+    """Every file and folder whose change can make ``target`` stale (see :func:`_source_hash`)."""
+    common = _common_dir(src)
+    headers = fmpy_headers()
+    return (
+        target, src.parent, src, common, headers,
+        *(path for _arcname, path in _source_files(src, common)),
+        src / f"FMI{fmi_version}.xml", src / "README.md",
+        *sorted(headers.glob(f"fmi{fmi_version}*.h")),
+    )
+
+
+def _stamp(paths: Sequence[Path]) -> object:
+    """(mtime, size, inode) of each path (None for a missing one)."""
+    out: list[tuple[int, int, int] | None] = []
+    for p in paths:
+        try:
+            st = p.stat()
+        except OSError:
+            out.append(None)
+            continue
+        out.append((st.st_mtime_ns, st.st_size, st.st_ino))
+    return tuple(out)
+
+
 def reference_fmu(name: str, fmi_version: int = 2, build_dir: Path | None = None) -> Path:
     """Return the path of a built reference FMU, building it when missing or stale.
 
@@ -453,12 +485,19 @@ def reference_fmu(name: str, fmi_version: int = 2, build_dir: Path | None = None
     FMUBuildError
         An unknown name (listing the known ones and suggesting the closest), or a failed build.
     """
+    env = tuple(os.environ.get(v, "") for v in ("VIB_FMU_SOURCES", "VIB_BUILD_DIR", "CC", "PATH"))
+    memo_key = (name, fmi_version, str(build_dir), env)
+    known = _UP_TO_DATE.get(memo_key)
+    if known is not None and _stamp(known[1]) == known[2]:
+        return known[0]  # nothing it was checked against has changed since
     src = _resolve_name(name)
     _check_sources(src, fmi_version)
     root = default_build_dir() if build_dir is None else Path(build_dir)
     target = root / f"fmi{fmi_version}" / f"{name}.fmu"
     compiler = find_compiler(name)
     if target.is_file() and _recorded_hash(target) == _source_hash(src, fmi_version, compiler):
+        inputs = _hash_inputs(src, fmi_version, target)
+        _UP_TO_DATE[memo_key] = (target, inputs, _stamp(inputs))
         return target
     _log.info("building reference FMU %s (FMI %d) ...", name, fmi_version)
     return build_fmu(src, fmi_version, root)

@@ -72,7 +72,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 from vib.errors import FMUCallError, FMUCrashError, MemoryLimitError, RunTimeoutError, VibError
-from vib.record import current_umask
+from vib.fileio import current_umask
 
 if TYPE_CHECKING:
     from vib.graph import ComponentPlan
@@ -99,8 +99,9 @@ _log = logging.getLogger(__name__)
 
 T = TypeVar("T")
 
-#: Modules the forkserver imports once, so each child starts in milliseconds.
-_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu"]
+#: Modules the forkserver imports once, so each child starts in milliseconds (pyarrow and
+#: pandas write every run folder: imported per child they cost more than a short run).
+_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu", "pyarrow.parquet", "pandas"]
 #: How long a child that has sent its result may take to exit [s].
 _EXIT_GRACE = 10.0
 #: How often the parent looks at the shared tracker and at a cancel request [s].
@@ -201,6 +202,17 @@ def _context() -> Any:
         ctx.set_forkserver_preload(_PRELOAD)
         return ctx
     return multiprocessing.get_context("spawn")
+
+
+def start_children() -> None:
+    """Start the forkserver now, so that it imports :data:`_PRELOAD` while the caller reads
+    its inputs (``vib run`` and ``vib compare`` call it first; the first run would start it
+    anyway, after the caller's own work)."""
+    ctx = _context()
+    if ctx.get_start_method() == "forkserver":
+        from multiprocessing import forkserver
+
+        forkserver.ensure_running()
 
 
 def _address_space() -> int | None:

@@ -465,10 +465,64 @@ def _suggest(name: str, choices: Any) -> str:
 # YAML with line numbers
 
 
+#: Parsed YAML documents by (file, SHA-256 of its bytes, node and depth limits): a design
+#: space's 39 architectures include the same system fragments, which are parsed once per
+#: process, not once per architecture (PyYAML's pure-Python parser is most of a plan's time).
+_PARSED: dict[tuple[str, str, int, int], yamlio.Document] = {}
+_PARSED_MAX = 512
+#: Validated system fragments by the same key (pydantic models are frozen: shared safely).
+_SYSTEMS: dict[tuple[str, str, int, int], tuple[_SystemFile, dict[tuple[Any, ...], int]]] = {}
+
+
 def read_yaml(path: Path) -> tuple[Any, dict[tuple[Any, ...], int]]:
-    """Read a manifest-side YAML file (manifest, system, design space) with its line map."""
-    doc = yamlio.load_file(path)
-    return doc.data, dict(doc.lines)
+    """Read a manifest-side YAML file (manifest, system, design space) with its line map.
+
+    The file is read (and its size limit checked) on every call; it is parsed again only
+    when its bytes changed. The caller gets its own copy of the data.
+    """
+    _key, doc = _parsed_yaml(path)
+    return _copy_plain(doc.data, {}), dict(doc.lines)
+
+
+def _parsed_yaml(path: Path) -> tuple[tuple[str, str, int, int], yamlio.Document]:
+    """The file's content key and its parsed document (shared: not to be modified)."""
+    raw = yamlio.read_file(path, max_bytes=yamlio.limit("bytes"))
+    key = (str(Path(path).resolve()), hashlib.sha256(raw).hexdigest(), yamlio.limit("nodes"), yamlio.limit("depth"))
+    doc = _PARSED.get(key)
+    if doc is None:
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError:
+            doc = yamlio.load_file(path)  # raises the located "not UTF-8" problem
+        else:
+            doc = yamlio.parse(text, path)
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.clear()
+            _SYSTEMS.clear()
+        _PARSED[key] = doc
+    return key, doc
+
+
+def _copy_plain(value: Any, memo: dict[int, Any]) -> Any:
+    """A copy of YAML data (dicts, lists, scalars); shared nodes (aliases) stay shared."""
+    if isinstance(value, dict):
+        done = memo.get(id(value))
+        if done is None:
+            done = memo[id(value)] = {}
+            for k, v in value.items():
+                done[k] = _copy_plain(v, memo)
+        return done
+    if isinstance(value, list):
+        done = memo.get(id(value))
+        if done is None:
+            done = memo[id(value)] = []
+            done.extend(_copy_plain(v, memo) for v in value)
+        return done
+    if isinstance(value, tuple):  # !!omap / !!pairs entries
+        return tuple(_copy_plain(v, memo) for v in value)
+    if isinstance(value, set):  # !!set: of hashable, immutable keys
+        return set(value)
+    return value  # str, int, float, bool, None, bytes, datetime: immutable
 
 
 def pydantic_problems(
@@ -898,10 +952,14 @@ def _read_system(path: Path) -> tuple[_SystemFile, dict[tuple[Any, ...], int]]:
 
         return _validate(_SystemFile, ssp_system_data(path), path, {}), {}
     try:
-        data, lines = read_yaml(path)
+        key, doc = _parsed_yaml(path)
     except ManifestError as e:
         raise _IncludeError(e.problems) from None
-    return _validate(_SystemFile, data, path, lines), lines
+    known = _SYSTEMS.get(key)
+    if known is None:
+        lines = dict(doc.lines)
+        known = _SYSTEMS[key] = (_validate(_SystemFile, _copy_plain(doc.data, {}), path, lines), lines)
+    return known
 
 
 #: Most system instances a manifest may expand to (``VIB_MAX_SYSTEMS`` overrides): a

@@ -40,7 +40,6 @@ non-FMU components) is an error naming the element and its line.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 import math
@@ -72,7 +71,7 @@ from vib.manifest import Grid as GridDecl
 from vib.manifest import Record as RecordDecl
 from vib.manifest import Solver as SolverDecl
 
-__all__ = ["ANNOTATION_TYPE", "add_ssp_parser", "export_ssp", "load_ssp", "ssp_system_data"]
+__all__ = ["ANNOTATION_TYPE", "export_ssp", "load_ssp", "ssp_system_data"]
 
 SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -1340,29 +1339,3 @@ def ssp_system_data(path: str | Path) -> dict[str, Any]:
         "baseline_fuel": list(arch.baseline_fuel),
         "ports": ports,
     }
-
-
-# ---------------------------------------------------------------------------------------
-# CLI
-
-
-def _cmd_export_ssp(args: argparse.Namespace) -> int:
-    out = export_ssp(args.manifest, args.out, args.profile, force=args.force)
-    print(f"wrote {out}")
-    return 0
-
-
-def add_ssp_parser(subparsers: Any) -> None:
-    """Register ``vib export-ssp MANIFEST [--profile P] --out X.ssp [--force]``."""
-    p = subparsers.add_parser(
-        "export-ssp",
-        help="write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)",
-        description="Write an architecture as an SSP 1.0 archive: components, connections with "
-        "their transformations, parameters (SSV), the FMUs, nodes as generated summing FMUs and the "
-        "profile as a generated source FMU. See docs/ssp.md.",
-    )
-    p.add_argument("manifest", type=Path, help="architecture manifest (YAML)")
-    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
-    p.add_argument("--out", type=Path, required=True, help="the .ssp file to write")
-    p.add_argument("--force", action="store_true", help="overwrite an existing file")
-    p.set_defaults(handler=_cmd_export_ssp)

@@ -37,12 +37,13 @@ import math
 import re
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import overload
-
-import numpy as np
-import numpy.typing as npt
+from typing import TYPE_CHECKING, overload
 
 from vib.errors import UnitError
+
+if TYPE_CHECKING:  # numpy is imported where arrays are converted: ``vib check --help`` needs none
+    import numpy as np
+    import numpy.typing as npt
 
 __all__ = [
     "BASE_UNITS",
@@ -116,6 +117,8 @@ class Unit:
         """
         if isinstance(values, (int, float)):
             return self.factor * float(values) + self.offset
+        import numpy as np
+
         return self.factor * np.asarray(values, dtype=np.float64) + self.offset
 
     @overload
@@ -141,6 +144,8 @@ class Unit:
         """
         if isinstance(values, (int, float)):
             return (float(values) - self.offset) / self.factor
+        import numpy as np
+
         return (np.asarray(values, dtype=np.float64) - self.offset) / self.factor
 
     def is_compatible(self, other: Unit) -> bool:
