@@ -500,4 +500,7 @@ def reference_fmu(name: str, fmi_version: int = 2, build_dir: Path | None = None
         _UP_TO_DATE[memo_key] = (target, inputs, _stamp(inputs))
         return target
     _log.info("building reference FMU %s (FMI %d) ...", name, fmi_version)
-    return build_fmu(src, fmi_version, root)
+    built = build_fmu(src, fmi_version, root)
+    inputs = _hash_inputs(src, fmi_version, built)
+    _UP_TO_DATE[memo_key] = (built, inputs, _stamp(inputs))
+    return built

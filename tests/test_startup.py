@@ -1,0 +1,262 @@
+"""Start-up and planning: what the command line imports, its exit codes, and the caches
+that let a study plan read each input once.
+
+Module presence, not timing (timings are in ``bench/startup.py``): the help of every
+command and a usage error import none of numpy, scipy, pandas, fmpy (checked in a fresh
+interpreter); a design space of 39 architectures parses each YAML file, hashes each
+reference FMU's sources and parses each model description once; the caches see a changed
+file (content, not modification time, for YAML).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from collections import Counter
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from vib import cli, fmu_build, manifest, yamlio
+from vib.errors import FMULoadError
+
+ROOT = Path(__file__).resolve().parents[1]
+HEAVY = ("numpy", "scipy", "pandas", "fmpy", "pyarrow", "matplotlib", "pydantic")
+
+#: Commands whose help must stay light. ``report`` is left out: its parser lives in
+#: vib.report, which imports numpy at module top.
+LIGHT_COMMANDS = ("build-fmus", "inspect", "validate", "run", "compare", "plot-profile", "check",
+                  "export-ssp", "criteria")  # fmt: skip
+
+
+def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:
+    """Run ``vib argv`` in a fresh interpreter; its exit code, the heavy modules it imported, stderr."""
+    code = (
+        "import json, sys\n"
+        "from vib.cli import main\n"
+        f"rc = main({argv!r})\n"
+        f"print(json.dumps([rc, sorted(m for m in {HEAVY!r} if m in sys.modules)]))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
+                          timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    rc, heavy = json.loads(done.stdout.strip().splitlines()[-1])
+    return rc, heavy, done.stderr
+
+
+def test_vib_help_imports_nothing_heavy() -> None:
+    rc, heavy, _ = _imported_by(["--help"])
+    assert rc == 0
+    assert heavy == []
+
+
+@pytest.mark.parametrize("command", LIGHT_COMMANDS)
+def test_command_help_imports_nothing_heavy(command: str) -> None:
+    rc, heavy, _ = _imported_by([command, "--help"])
+    assert rc == 0
+    assert heavy == [], f"vib {command} --help imported {heavy}"
+
+
+def test_a_usage_error_imports_nothing_heavy() -> None:
+    rc, heavy, err = _imported_by(["check", "--no-such-flag"])
+    assert rc == cli.EX_USAGE == 64
+    assert heavy == []
+    assert "unrecognized arguments: --no-such-flag" in err or "required: fmu" in err
+
+
+# ---------------------------------------------------------------------------------------
+# Exit codes: 64 for a command line that does not parse, 2 for a refused value
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["nope"], "argument COMMAND: invalid choice: 'nope'"),
+        ([], "the following arguments are required: COMMAND"),
+        (["run"], "the following arguments are required: manifest"),
+        (["run", "m.yaml", "--no-such-flag"], "unrecognized arguments: --no-such-flag"),
+        (["run", "m.yaml", "--engine", "fast"], "argument --engine: invalid choice: 'fast'"),
+        (["run", "m.yaml", "--step"], "argument --step: expected one argument"),
+        (["compare", "--dry-run", "--out"], "argument --out: expected one argument"),
+        (["check"], "the following arguments are required: fmu"),
+        (["export-ssp", "m.yaml"], "the following arguments are required: --out"),
+        (["inspect", "X.fmu", "--fmi-version", "4"], "argument --fmi-version: invalid choice: 4"),
+    ],
+    ids=["command", "no-command", "missing-argument", "unknown-flag", "choice", "no-value", "no-value-compare",
+         "check-missing", "required-option", "int-choice"],  # fmt: skip
+)
+def test_usage_errors_exit_64(capsys, argv: list[str], message: str) -> None:
+    assert cli.main(argv) == 64
+    err = capsys.readouterr().err
+    assert err.startswith("usage: vib")
+    assert message in err
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["run", "m.yaml", "--step", "-1"], "argument --step: must be a positive number of seconds (got -1)"),
+        (["run", "m.yaml", "--stop", "soon"], "argument --stop: expected a number (got 'soon')"),
+        (["compare", "m.yaml", "--workers", "two"], "argument --workers: expected a whole number of runs"),
+        (["check", "x.fmu", "--timeout", "0"], "argument --timeout: must be a finite number of seconds > 0"),
+        (["check", "x.fmu", "--tolerance", "tight"], "argument --tolerance: invalid float value: 'tight'"),
+        (["inspect", "X.fmu", "--fmi-version", "two"], "argument --fmi-version: invalid int value: 'two'"),
+    ],
+    ids=["out-of-range", "not-a-number", "not-a-count", "check-timeout", "float", "int"],
+)
+def test_refused_values_are_bad_input_exit_2(capsys, argv: list[str], message: str) -> None:
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    assert "Traceback" not in err
+
+
+def test_help_and_version_exit_0(capsys) -> None:
+    assert cli.main(["--version"]) == 0
+    assert cli.main(["run", "--help"]) == 0
+    assert "usage: vib run" in capsys.readouterr().out
+
+
+def test_light_parsers_agree_with_the_modules_they_stand_for() -> None:
+    from vib import check, check_cli, roles, study
+
+    assert check_cli.ROLE_NAMES == roles.role_names()
+    assert cli.MAX_RUNS == study.MAX_RUNS
+    assert (check.DEFAULT_TIMEOUT, check.DEFAULT_TOLERANCE) == (check_cli.DEFAULT_TIMEOUT, check_cli.DEFAULT_TOLERANCE)
+
+
+# ---------------------------------------------------------------------------------------
+# Planning a study reads each input once
+
+
+@pytest.fixture
+def build_env(built_fmus, monkeypatch) -> Path:
+    """Reference FMUs come from the session's build folder, never from the repository's."""
+    monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
+    return Path(built_fmus.out_dir)
+
+
+@pytest.fixture
+def counted(monkeypatch) -> Iterator[dict[str, Counter[Any]]]:
+    """Counts of YAML parses (by file), source hashes (by FMU) and model-description parses."""
+    import fmpy.model_description
+
+    from vib import fmu
+
+    counts: dict[str, Counter[Any]] = {"yaml": Counter(), "source_hash": Counter(), "model_description": Counter()}
+    parse, source_hash = yamlio.parse, fmu_build._source_hash
+    read_md = fmpy.model_description.read_model_description
+
+    def counting_parse(text: str, path: str | Path, **kw: Any) -> yamlio.Document:
+        counts["yaml"][str(Path(path).resolve())] += 1
+        return parse(text, path, **kw)
+
+    def counting_hash(src: Path, fmi_version: int, compiler: Any) -> str:
+        counts["source_hash"][(src.name, fmi_version)] += 1
+        return source_hash(src, fmi_version, compiler)
+
+    def counting_md(filename: Any, *args: Any, **kw: Any) -> Any:
+        counts["model_description"][str(filename)] += 1
+        return read_md(filename, *args, **kw)
+
+    manifest._PARSED.clear()
+    manifest._SYSTEMS.clear()
+    fmu_build._UP_TO_DATE.clear()
+    fmu._read_cached.cache_clear()
+    monkeypatch.setattr(yamlio, "parse", counting_parse)
+    monkeypatch.setattr(fmu_build, "_source_hash", counting_hash)
+    monkeypatch.setattr(fmpy.model_description, "read_model_description", counting_md)
+    yield counts
+
+
+def test_planning_the_design_space_reads_each_file_once(build_env, counted, tmp_path) -> None:
+    from vib.study import plan_study
+
+    space = ROOT / "architectures" / "space.yaml"
+    plan = plan_study([], tmp_path / "study", space=space)
+    assert len(plan) == 39
+    yaml_files = counted["yaml"]
+    # the space, the template, its fragments, each slot variant and the profile's sidecar
+    assert len(yaml_files) > 10
+    assert max(yaml_files.values()) == 1, yaml_files.most_common(3)
+    assert counted["source_hash"], "reference FMUs were not checked"
+    assert max(counted["source_hash"].values()) == 1, counted["source_hash"].most_common(3)
+    assert counted["model_description"]
+    assert max(counted["model_description"].values()) == 1, counted["model_description"].most_common(3)
+
+    # planning again in the same process gives the same runs and reads no manifest, system
+    # or FMU again (the profile is loaded, and so validated, once per plan)
+    before = {k: Counter(c) for k, c in counted.items()}
+    again = plan_study([], tmp_path / "study", space=space)
+    assert [r.run_id for r in again] == [r.run_id for r in plan]
+    assert counted["source_hash"] == before["source_hash"]
+    assert counted["model_description"] == before["model_description"]
+    reread = counted["yaml"] - before["yaml"]
+    assert [Path(p).name for p in reread] == ["short_haul.yaml"], reread
+
+
+def test_a_changed_yaml_file_is_parsed_again_even_with_the_same_size_and_time(tmp_path, counted) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("a: 1\nb: [x, y]\n")
+    stat = path.stat()
+    data, lines = manifest.read_yaml(path)
+    assert data == {"a": 1, "b": ["x", "y"]}
+    assert lines[("b", 1)] == 2
+    data["b"].append("z")  # the caller's copy: the cache is not touched
+    assert manifest.read_yaml(path)[0] == {"a": 1, "b": ["x", "y"]}
+    assert counted["yaml"][str(path.resolve())] == 1
+
+    path.write_text("a: 2\nb: [x, y]\n")  # same size
+    os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # same modification time
+    assert manifest.read_yaml(path)[0] == {"a": 2, "b": ["x", "y"]}
+    assert counted["yaml"][str(path.resolve())] == 2
+
+
+def test_yaml_limits_apply_to_a_cached_file(tmp_path, monkeypatch) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("a: [1, 2, 3, 4, 5]\n")
+    manifest.read_yaml(path)
+    monkeypatch.setenv("VIB_YAML_MAX_NODES", "3")
+    with pytest.raises(manifest.ManifestError, match="more than 3 nodes"):
+        manifest.read_yaml(path)
+    monkeypatch.setenv("VIB_YAML_MAX_BYTES", "5")
+    with pytest.raises(manifest.ManifestError, match="more than the limit of 5 bytes"):
+        manifest.read_yaml(path)
+
+
+def test_an_edited_reference_source_is_rebuilt_after_a_cached_check(tmp_path, monkeypatch, counted) -> None:
+    sources = tmp_path / "fmus"
+    for name in ("common", "ElectricLoad"):
+        shutil.copytree(fmu_build.source_root() / name, sources / name)
+    monkeypatch.setenv("VIB_FMU_SOURCES", str(sources))
+    monkeypatch.setenv("VIB_BUILD_DIR", str(tmp_path / "build"))
+    first = fmu_build.reference_fmu("ElectricLoad", 2)
+    built = first.read_bytes()
+    assert fmu_build.reference_fmu("ElectricLoad", 2) == first
+    hashes = counted["source_hash"][("ElectricLoad", 2)]
+    assert fmu_build.reference_fmu("ElectricLoad", 2) == first
+    assert counted["source_hash"][("ElectricLoad", 2)] == hashes  # unchanged: not hashed again
+
+    model = sources / "ElectricLoad" / "model.c"
+    model.write_text(model.read_text() + "\n/* edited */\n")
+    assert fmu_build.reference_fmu("ElectricLoad", 2) == first
+    assert counted["source_hash"][("ElectricLoad", 2)] > hashes
+    assert first.read_bytes() != built  # rebuilt from the edited source
+
+
+def test_a_replaced_fmu_is_inspected_again(built_fmus, tmp_path) -> None:
+    from vib.archive import inspect_archive
+
+    path = tmp_path / "x.fmu"
+    shutil.copyfile(built_fmus["ElectricLoad", 2], path)
+    assert inspect_archive(path).model_identifier == "ElectricLoad"
+    path.write_bytes(b"not a zip archive")
+    with pytest.raises(FMULoadError, match="not a zip archive"):
+        inspect_archive(path)
