@@ -176,8 +176,10 @@ def counted(monkeypatch) -> Iterator[dict[str, Counter[Any]]]:
     yield counts
 
 
-def test_planning_the_design_space_reads_each_file_once(build_env, counted, tmp_path) -> None:
+def test_planning_the_design_space_reads_each_file_once(build_env, counted, tmp_path, monkeypatch) -> None:
     from vib.study import plan_study
+
+    monkeypatch.setenv("VIB_PLAN_CACHE", str(tmp_path / "cache"))
 
     space = ROOT / "architectures" / "space.yaml"
     plan = plan_study([], tmp_path / "study", space=space)
@@ -191,15 +193,12 @@ def test_planning_the_design_space_reads_each_file_once(build_env, counted, tmp_
     assert counted["model_description"]
     assert max(counted["model_description"].values()) == 1, counted["model_description"].most_common(3)
 
-    # planning again in the same process gives the same runs and reads no manifest, system
-    # or FMU again (the profile is loaded, and so validated, once per plan)
-    before = {k: Counter(c) for k, c in counted.items()}
+    # planning again in the same process gives the same runs and parses nothing again (the
+    # profile's identity comes from the plan cache: its bytes are hashed, not parsed)
+    before = {k: sum(c.values()) for k, c in counted.items()}
     again = plan_study([], tmp_path / "study", space=space)
     assert [r.run_id for r in again] == [r.run_id for r in plan]
-    assert counted["source_hash"] == before["source_hash"]
-    assert counted["model_description"] == before["model_description"]
-    reread = counted["yaml"] - before["yaml"]
-    assert [Path(p).name for p in reread] == ["short_haul.yaml"], reread
+    assert {k: sum(c.values()) for k, c in counted.items()} == before
 
 
 def test_a_changed_yaml_file_is_parsed_again_even_with_the_same_size_and_time(tmp_path, counted) -> None:
@@ -260,3 +259,66 @@ def test_a_replaced_fmu_is_inspected_again(built_fmus, tmp_path) -> None:
     path.write_bytes(b"not a zip archive")
     with pytest.raises(FMULoadError, match="not a zip archive"):
         inspect_archive(path)
+
+
+# ---------------------------------------------------------------------------------------
+# The profile's identity in the plan cache
+
+
+@pytest.fixture
+def loads(monkeypatch) -> list[str]:
+    """The profiles vib.profile.load_profile is asked for."""
+    import vib.profile
+
+    asked: list[str] = []
+    load = vib.profile.load_profile
+
+    def counting(path: Any, **kw: Any) -> Any:
+        asked.append(Path(path).name)
+        return load(path, **kw)
+
+    monkeypatch.setattr(vib.profile, "load_profile", counting)
+    return asked
+
+
+def _seed_plan(tmp_path: Path, profile: Path) -> list[str]:
+    from vib.study import plan_study
+
+    seed = ROOT / "architectures" / "seed_example.yaml"
+    return [r.run_id for r in plan_study([seed], tmp_path / "study", profiles=[profile])]
+
+
+def test_a_profile_is_loaded_once_then_known_by_its_bytes(build_env, tmp_path, monkeypatch, loads) -> None:
+    monkeypatch.setenv("VIB_PLAN_CACHE", str(tmp_path / "cache"))
+    folder = tmp_path / "profiles"
+    folder.mkdir()
+    for suffix in (".csv", ".yaml"):
+        shutil.copyfile(ROOT / "profiles" / f"seed_example{suffix}", folder / f"seed_example{suffix}")
+    stem = folder / "seed_example"
+    first = _seed_plan(tmp_path, stem)
+    assert loads == ["seed_example"]
+    assert _seed_plan(tmp_path, stem) == first
+    assert loads == ["seed_example"]  # known: not loaded again
+
+    sidecar = folder / "seed_example.yaml"
+    stat = sidecar.stat()
+    text = sidecar.read_text()
+    changed = text.replace("name:", "name:  ", 1)
+    assert changed != text
+    sidecar.write_text(changed)
+    os.utime(sidecar, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # the same time, other bytes
+    changed_ids = _seed_plan(tmp_path, stem)
+    assert loads == ["seed_example", "seed_example"]  # the bytes changed: loaded (validated) again
+    assert changed_ids != first  # the profile's hash is part of the run id
+
+    (folder / "unrelated.txt").write_text("a new file in the profile's folder")
+    assert _seed_plan(tmp_path, stem) == changed_ids
+    assert len(loads) == 3  # the folder lists other files: resolved and loaded again
+
+
+def test_without_the_plan_cache_every_plan_loads_the_profile(build_env, tmp_path, monkeypatch, loads) -> None:
+    monkeypatch.setenv("VIB_PLAN_CACHE", "off")
+    profile = ROOT / "profiles" / "seed_example"
+    assert _seed_plan(tmp_path, profile) == _seed_plan(tmp_path, profile)
+    assert loads == ["seed_example", "seed_example"]
+    assert not (tmp_path / "cache").exists()

@@ -301,16 +301,14 @@ def run_child(
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from vib.errors import VibError
-    from vib.isolation import run_isolated, start_children
+    from vib.isolation import run_isolated
+    from vib.manifest import load_architecture
+    from vib.record import check_run_folder, check_writable_folder
 
     out = args.out or Path("runs") / Path(args.manifest).stem
     if args.start is not None and args.stop is not None and args.stop <= args.start:
         msg = f"--stop {args.stop:g} must be after --start {args.start:g}"
         raise VibError(msg)
-    start_children()  # the child's interpreter imports numpy, fmpy, ... while this one reads the manifest
-    from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder
-
     check_run_folder(out, force=args.force)  # refuse before spending the simulation time
     check_writable_folder(out, "run folder")
     arch = load_architecture(args.manifest)
@@ -363,10 +361,6 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         msg = "give one or more manifests, or --space SPACE"
         raise StudyError(msg)
     out = args.out
-    if not args.dry_run and args.scheduler is None and args.cluster is None:
-        from vib.isolation import start_children
-
-        start_children()  # the runs' interpreter starts its imports while the study is planned
     if not args.dry_run:
         from vib.record import check_writable_folder
 

@@ -204,17 +204,6 @@ def _context() -> Any:
     return multiprocessing.get_context("spawn")
 
 
-def start_children() -> None:
-    """Start the forkserver now, so that it imports :data:`_PRELOAD` while the caller reads
-    its inputs (``vib run`` and ``vib compare`` call it first; the first run would start it
-    anyway, after the caller's own work)."""
-    ctx = _context()
-    if ctx.get_start_method() == "forkserver":
-        from multiprocessing import forkserver
-
-        forkserver.ensure_running()
-
-
 def _address_space() -> int | None:
     """The current virtual memory size of this process [bytes], if the OS tells."""
     try:

@@ -24,6 +24,7 @@ Output folder::
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
@@ -350,8 +351,7 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
     profile_path = spec.profile or (str(arch.profile) if arch.profile else None)
 
     def profile_id() -> tuple[str, str]:
-        prof = load_profile(profile_path)  # type: ignore[arg-type]
-        return prof.sha256, prof.name
+        return _profile_identity(str(profile_path), load_profile)
 
     prof_sha, prof_name = cached(("profile", profile_path), profile_id) if profile_path else (None, "-")
     key = {
@@ -362,6 +362,67 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
     }
     digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()
     return digest, spec.label or arch.name, prof_name
+
+
+def _plan_cache() -> Path | None:
+    """Where planning keeps profile identities: ``$VIB_PLAN_CACHE`` (``off``: nowhere), else
+    ``$XDG_CACHE_HOME/vib/plans``, else ``~/.cache/vib/plans``."""
+    explicit = os.environ.get("VIB_PLAN_CACHE")
+    if explicit is not None:
+        return None if explicit.strip().lower() in ("", "off", "0", "no", "false") else Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME")
+    return (Path(base) if base else Path.home() / ".cache") / "vib" / "plans"
+
+
+def _profile_identity(path: str, load: Callable[[str], Any]) -> tuple[str, str]:
+    """A profile's SHA-256 and name for the run ids: from ``load`` (which validates it), or
+    from the user cache when the files that load read are byte for byte the same.
+
+    ``Profile.sha256`` is the SHA-256 of the data file's bytes followed by the sidecar's, so
+    the cached entry is checked by recomputing exactly that from the files (content, not
+    modification times), and the folders they were found in must list the same files (a new
+    file next to a stem could change which ones are read). Planning a study of a 5 MB
+    profile then costs reading and hashing it instead of importing scipy and fitting splines;
+    the runs load the profile themselves.
+    """
+    folder = _plan_cache()
+    if folder is None:
+        prof = load(path)
+        return prof.sha256, prof.name
+    argument = str(Path(path).resolve())
+    key = hashlib.sha256(f"{__version__}\0{argument}".encode()).hexdigest()[:32]
+    entry_path = folder / f"profile-{key}.json"
+
+    def digest(files: Sequence[str]) -> str:
+        h = hashlib.sha256()
+        for f in files:
+            with Path(f).open("rb") as stream:
+                for block in iter(lambda: stream.read(1 << 20), b""):
+                    h.update(block)
+        return h.hexdigest()
+
+    def listing(folders: Sequence[str]) -> list[int]:
+        return [os.stat(d).st_mtime_ns for d in folders]  # noqa: PTH116 - many small stats
+
+    try:
+        entry = json.loads(entry_path.read_text(encoding="utf-8"))
+        if (entry["vib"] == __version__ and entry["argument"] == argument
+                and listing(entry["folders"]) == entry["listing"] and digest(entry["files"]) == entry["sha256"]):
+            return str(entry["sha256"]), str(entry["name"])
+    except (OSError, ValueError, KeyError, TypeError):
+        pass  # no entry, or a stale or unreadable one: load
+    prof = load(path)
+    files = [str(prof.path.resolve())] + ([str(prof.sidecar.resolve())] if prof.sidecar is not None else [])
+    folders = sorted({str(Path(f).parent) for f in files} | {str(Path(argument).parent)})
+    entry = {"vib": __version__, "argument": argument, "files": files, "folders": folders,
+             "listing": listing(folders), "sha256": prof.sha256, "name": prof.name}
+    if digest(files) == prof.sha256:  # only what a later check can confirm is kept
+        from vib.fileio import atomic_write_bytes
+
+        with contextlib.suppress(OSError):
+            entry_path.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write_bytes(entry_path, json.dumps(entry, indent=1).encode())
+    return prof.sha256, prof.name
 
 
 def plan_study(
