@@ -12,7 +12,9 @@ one run, each the median of the repeats, interleaved so that load changes hit al
   time (``simulate_wired`` of the same system in this process, warm, FMU instantiation
   included) plus the numpy + fmpy imports (target: <= 2x);
 * ``vib compare --space architectures/space.yaml --dry-run`` (39 runs planned) against the
-  five-package imports (target: <= 3x);
+  five-package imports (target: <= 3x), with the plan cache (the profile known by its bytes,
+  as in every plan after the first) and without it (``VIB_PLAN_CACHE=off``: the profile
+  loaded and its splines fitted, as in a first plan);
 * a finished two-run study started again (every run skipped; target: < 3 s).
 
 ``vib`` is run as the console script does (``from vib.cli import main``) with this
@@ -113,6 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             study = [*VIB, "compare", "architectures/seed_example.yaml", "--set", "generator.R_source=0.4,0.5",
                      "--out", str(folder / "study"), "--quiet"]  # fmt: skip
         _wall(study, env)  # the study's runs, once: its reruns skip them all
+        no_cache = {**env, "VIB_PLAN_CACHE": "off"}
+        envs = {"plan, no plan cache": no_cache}
         cases: dict[str, list[str]] = {
             "python -c pass": [PY, "-c", "pass"],
             "import numpy, fmpy": [PY, "-c", "import numpy, fmpy"],
@@ -121,14 +125,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             **{f"vib {c} --help": [*VIB, c, "--help"] for c in commands()},
             "vib run (chain)": [*VIB, "run", str(manifest), "--out", str(folder / "run"), "--force"],
             "plan (--dry-run)": plan,
+            "plan, no plan cache": plan,
             "rerun, all skipped": study,
         }
-        for argv_ in cases.values():  # warm the byte-code and page caches
-            _wall(argv_, env)
+        for name, argv_ in cases.items():  # warm the byte-code and page caches
+            _wall(argv_, envs.get(name, env))
         times: dict[str, list[float]] = {k: [] for k in cases}
         for _ in range(repeats):
             for name, argv_ in cases.items():
-                times[name].append(_wall(argv_, env))
+                times[name].append(_wall(argv_, envs.get(name, env)))
     t = {k: statistics.median(v) for k, v in times.items()}
     bare = t["python -c pass"]
     print(f"start-up and planning, median of {repeats} (wall time of a fresh process):")
@@ -147,6 +152,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     what = "chain x 2 sets" if args.smoke else "space.yaml, 39 runs"
     print(f"  {'plan (--dry-run)':<{width}}  {t['plan (--dry-run)'] * 1e3:7.0f} ms  "
           f"{t['plan (--dry-run)'] / base_plan:5.2f}x the five imports   (target <= 3; {what})")  # fmt: skip
+    print(f"  {'plan, no plan cache':<{width}}  {t['plan, no plan cache'] * 1e3:7.0f} ms  "
+          f"{t['plan, no plan cache'] / base_plan:5.2f}x the five imports   (the profile loaded)")  # fmt: skip
     print(f"  {'rerun, all skipped':<{width}}  {t['rerun, all skipped']:7.2f} s    (target < 3 s; 2 runs)")
     return 0
 

@@ -454,13 +454,13 @@ def test_a_fragment_included_many_times_is_read_once(tmp_path: Path, monkeypatch
     import vib.yamlio
 
     reads: list[Path] = []
-    real = vib.yamlio.load_file
+    real = vib.yamlio.read_file
 
-    def counting(path: str | Path) -> Any:
+    def counting(path: str | Path, **kw: Any) -> Any:
         reads.append(Path(path).name)  # type: ignore[arg-type]
-        return real(path)
+        return real(path, **kw)
 
-    monkeypatch.setattr(vib.yamlio, "load_file", counting)
+    monkeypatch.setattr(vib.yamlio, "read_file", counting)
     arch = load_architecture(write_include_tree(tmp_path, 3, 3))
     # 3 x 3 x 3 leaves, named by their path of instances
     assert len(arch.components) == 27
