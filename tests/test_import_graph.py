@@ -30,7 +30,11 @@ STAGE = {
     "isolation": 13,
     "cluster": 13.5,  # Dask runs: isolation on workers, used by study
     "study": 14, "check": 14,
-    "testing": 15, "report": 15,
+    "testing": 15,
+    # the report package, along its seams (vib/report/*.py; "report" is its __init__)
+    "report.data": 15.1, "report.figures": 15.2, "report.profile_plot": 15.3,
+    "report.html": 15.3, "report.steps": 15.4, "report.build": 15.5, "report.cli": 15.6,
+    "report": 15.7,
     "cli": 16,
     "__main__": 17,
     "__init__": 18,  # the public API, exported lazily
@@ -45,21 +49,46 @@ ALLOWED_UPWARD = {
 }
 
 
+def module_name(path: Path) -> str:
+    """``report.data`` for vib/report/data.py, ``report`` for vib/report/__init__.py."""
+    parts = path.relative_to(VIB).with_suffix("").parts
+    if parts[-1] == "__init__" and len(parts) > 1:
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def sources() -> list[Path]:
+    """Every Python file of vib/, in packages too."""
+    return sorted(VIB.rglob("*.py"))
+
+
 def imports() -> dict[str, set[str]]:
-    mods = {p.stem for p in VIB.glob("*.py")}
+    mods = {module_name(p) for p in sources()}
+
+    def target(dotted: str) -> str:
+        """The module ``vib.<dotted>`` is: the longest known prefix (a name in a module)."""
+        parts = dotted.split(".")
+        for n in range(len(parts), 0, -1):
+            if ".".join(parts[:n]) in mods:
+                return ".".join(parts[:n])
+        return parts[0]
+
     edges: dict[str, set[str]] = {}
-    for path in VIB.glob("*.py"):
+    for path in sources():
+        name = module_name(path)
         out: set[str] = set()
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom) and node.module:
                 if node.module == "vib":
                     out |= {a.name for a in node.names if a.name in mods}
                 elif node.module.startswith("vib."):
-                    out.add(node.module.split(".")[1])
+                    base = node.module.removeprefix("vib.")
+                    out |= {target(f"{base}.{a.name}") for a in node.names}
             elif isinstance(node, ast.Import):
-                out |= {a.name.split(".")[1] for a in node.names if a.name.startswith("vib.")}
-        out.discard(path.stem)
-        edges[path.stem] = {d for d in out if (path.stem, d) not in ALLOWED_UPWARD}
+                out |= {target(a.name.removeprefix("vib.")) for a in node.names
+                        if a.name.startswith("vib.")}
+        out.discard(name)
+        edges[name] = {d for d in out if (name, d) not in ALLOWED_UPWARD}
     return edges
 
 
@@ -98,9 +127,9 @@ def test_the_import_graph_is_acyclic() -> None:
 def test_the_engines_share_no_private_names() -> None:
     """No ``from vib.x import _private`` between modules (the kernel once reached into four)."""
     crossings = []
-    for path in VIB.glob("*.py"):
+    for path in sources():
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("vib"):
-                crossings += [f"{path.stem}: from {node.module} import {a.name}"
+                crossings += [f"{module_name(path)}: from {node.module} import {a.name}"
                               for a in node.names if a.name.startswith("_") and a.name != "__version__"]
     assert not crossings, "\n".join(crossings)

@@ -168,11 +168,12 @@ def test_the_page_links_only_to_the_figures_it_wrote(report: Path) -> None:
 
 
 def test_fig11_shows_the_seed_criteria(study: Path) -> None:
-    from vib.report import _figure_criteria, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import figure_criteria
 
-    run = _run_from_folder(run_folder(study, "seed_example"))
+    run = run_from_folder(run_folder(study, "seed_example"))
     crit = run.summary["criteria"]["engine_shaft"]
-    fig = _figure_criteria(run, "engine_shaft", ())
+    fig = figure_criteria(run, "engine_shaft", ())
     ax = fig.axes[0]
     lines = {line.get_label(): line for line in ax.get_lines()}
     peak_kw, avg_kw = crit["peak_W"] / 1e3, crit["average_W"] / 1e3
@@ -398,7 +399,7 @@ def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(
     "n", [20_001, 57_001, 1_000_003], ids=["just-over", "95min-at-0.1s", "1e6"]
 )
 def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -> None:
-    from vib.report import _MAX_POINTS, _envelope
+    from vib.report.figures import MAX_POINTS, envelope
 
     rng = np.random.default_rng(n)
     t = np.arange(n) * 0.1
@@ -410,27 +411,30 @@ def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -
     }[kind]
     if kind == "nan":
         v[rng.integers(0, n, 5)] = np.nan
-    tx, vx = _envelope(t, v)
+    tx, vx = envelope(t, v)
     # reference: bin by bin, np.argmin / np.argmax (first occurrence; NaN wins), time order
-    edges = np.linspace(0, n, _MAX_POINTS // 2 + 1).astype(np.int64)
+    edges = np.linspace(0, n, MAX_POINTS // 2 + 1).astype(np.int64)
     idx = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         lo, hi = a + int(np.argmin(v[a:b])), a + int(np.argmax(v[a:b]))
         idx += sorted((lo, hi))
+    # and the series' first and last sample, so that the line spans the whole series
+    idx = [0] * int(idx[0] != 0) + idx + [n - 1] * int(idx[-1] != n - 1)
     np.testing.assert_array_equal(tx, t[idx])
     np.testing.assert_array_equal(vx, v[idx])
-    assert tx.size == _MAX_POINTS
+    assert MAX_POINTS <= tx.size <= MAX_POINTS + 2
     short = np.arange(10.0)
-    assert _envelope(short, short)[0] is short  # short series are drawn as they are
+    assert envelope(short, short)[0] is short  # short series are drawn as they are
 
 
 def test_mission_view_shades_and_names_the_phases_inside_the_run(study: Path) -> None:
     from vib.profile import Phase
-    from vib.report import _figure_domains, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import envelope, figure_domains, pixel_points
 
-    run = _run_from_folder(run_folder(study, "seed_example"))  # t = 0 ... 50 s
+    run = run_from_folder(run_folder(study, "seed_example"))  # t = 0 ... 50 s
     phases = (Phase("before", -10.0, 10.0), Phase("inside", 10.0, 30.0), Phase("after", 60.0, 80.0))
-    fig = _figure_domains(run, phases)
+    fig = figure_domains(run, phases)
     (ax,) = fig.axes  # one domain (mechanical): one panel
     spans = sorted((p.get_x(), p.get_x() + p.get_width()) for p in ax.patches)
     # "before" is clipped to the run's start, "after" is outside the run: not drawn
@@ -440,37 +444,47 @@ def test_mission_view_shades_and_names_the_phases_inside_the_run(study: Path) ->
     s = run.summary["domains"]["mechanical"]
     assert average.get_ydata()[0] == pytest.approx(s["average_W"] / 1e3, rel=1e-15)
     # the panel draws the domain's summed probes: here the one probe, in kW
+    # (5001 samples on a 1100 px wide axis: a min/max envelope of two points per pixel
+    # column, which keeps the extremes and both ends)
     frame = pd.read_parquet(run_folder(study, "seed_example") / "timeseries.parquet")
-    np.testing.assert_allclose(power.get_ydata(), frame["generator.P_shaft"] / 1e3, rtol=1e-15)
+    p_kw = frame["generator.P_shaft"].to_numpy() / 1e3
+    t = frame["time"].to_numpy()
+    assert len(p_kw) == 5001
+    expected_t, expected_p = envelope(t, p_kw, pixel_points(11.0))
+    assert 2200 <= len(expected_p) <= 2202
+    np.testing.assert_allclose(power.get_ydata(), expected_p, rtol=1e-15)
+    np.testing.assert_allclose(power.get_xdata(), expected_t, rtol=1e-15)
+    assert max(power.get_ydata()) == p_kw.max() and min(power.get_ydata()) == p_kw.min()
+    assert power.get_xdata()[0] == t[0] and power.get_xdata()[-1] == t[-1]
     assert ax.get_ylabel() == "mechanical\n[kW]"
     assert ax.get_xlabel() == "time since start [s]"
 
 
 def fake_run(i: int, electric_j: float, mechanical_j: float, fuel_kg: float | None) -> object:
     """A run with a summary only (the energy/fuel figure reads nothing else)."""
-    from vib.report import _Run
+    from vib.report.data import Run
 
     summary = {
         "domains": {"electric": {"energy_J": electric_j}, "mechanical": {"energy_J": mechanical_j}},
         "total": {"energy_J": mechanical_j},  # the electric probes feed the shafts: not counted
         "fuel": None if fuel_kg is None else {"delta_kg": fuel_kg, "delta_percent": None},
     }
-    return _Run(f"r{i:02d}", f"arch {i}", f"arch{i}", "p", Path("."), "ok", summary=summary)
+    return Run(f"r{i:02d}", f"arch {i}", f"arch{i}", "p", Path("."), "ok", summary=summary)
 
 
 @pytest.mark.parametrize("n_runs", [2, 9], ids=["grouped-bars", "one-row-per-run"])
 def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
     from matplotlib.patches import Rectangle
 
-    from vib.report import _FEW_RUNS, _figure_energy_fuel
+    from vib.report.figures import FEW_RUNS, figure_energy_fuel
 
     # 3.6e6 J = 1 kWh: run i has i kWh electric, 2 i kWh mechanical (and total), fuel i/10 kg
     runs = [fake_run(i, 3.6e6 * i, 7.2e6 * i, 0.1 * i) for i in range(1, n_runs + 1)]
-    fig = _figure_energy_fuel(runs)
+    fig = figure_energy_fuel(runs)
 
     def bars(ax) -> list[float]:
         rects = [p for p in ax.patches if isinstance(p, Rectangle)]
-        return [r.get_height() if n_runs <= _FEW_RUNS else r.get_width() for r in rects]
+        return [r.get_height() if n_runs <= FEW_RUNS else r.get_width() for r in rects]
 
     expected = {
         "electric": [float(i) for i in range(1, n_runs + 1)],
@@ -478,7 +492,7 @@ def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
         "total": [2.0 * i for i in range(1, n_runs + 1)],
         "fuel": [0.1 * i for i in range(1, n_runs + 1)],
     }
-    if n_runs <= _FEW_RUNS:  # one axis of grouped bars (domain by domain), one of fuel
+    if n_runs <= FEW_RUNS:  # one axis of grouped bars (domain by domain), one of fuel
         energy_ax, fuel_ax = fig.axes
         assert bars(energy_ax) == pytest.approx(
             expected["electric"] + expected["mechanical"] + expected["total"], rel=1e-15)
@@ -498,7 +512,8 @@ def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
 def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in_view(
     study: Path, built_fmus, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from vib.report import _figure_criteria, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import figure_criteria
 
     # the direct EMA started at rest (start_at_demand: 0) while the profile starts at about
     # -1.2 deg: its controller draws about 1.2 kW for a few steps, five times the 0.24 kW
@@ -512,11 +527,11 @@ def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in
     )
     monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
     run_study(plan_study([at_rest], tmp_path / "at_rest"), tmp_path / "at_rest", quiet=True)
-    run = _run_from_folder(run_folder(tmp_path / "at_rest", "seed_example_direct"))
+    run = run_from_folder(run_folder(tmp_path / "at_rest", "seed_example_direct"))
     crit = run.summary["criteria"]["engine_shaft"]
-    p_kw = run.frame["generator.P_shaft"].to_numpy() / 1e3
+    p_kw = run.column("generator.P_shaft") / 1e3
     k = int(np.argmax(p_kw))
-    ax = _figure_criteria(run, "engine_shaft", ()).axes[0]
+    ax = figure_criteria(run, "engine_shaft", ()).axes[0]
     bottom, top = ax.get_ylim()
     assert crit["peak_W"] / 1e3 < top < p_kw[k]
     assert bottom <= crit["average_W"] / 1e3
@@ -524,16 +539,16 @@ def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in
     assert 0 < hidden < 10
     (note,) = [t.get_text() for t in ax.texts if "off scale" in t.get_text()]
     assert note == (f"{hidden} samples off scale; extreme {p_kw[k]:.4g} kW at "
-                    f"t = {run.frame.index[k]:.4g} s")
+                    f"t = {run.time()[k]:.4g} s")
     # the inverse model has no such transient: its axis shows every sample
-    inverse = _run_from_folder(run_folder(study, "seed_example"))
-    ax = _figure_criteria(inverse, "engine_shaft", ()).axes[0]
+    inverse = run_from_folder(run_folder(study, "seed_example"))
+    ax = figure_criteria(inverse, "engine_shaft", ()).axes[0]
     assert not [t for t in ax.texts if "off scale" in t.get_text()]
 
 
 def test_report_domain_order_is_the_criteria_domains() -> None:
     from vib.criteria import DOMAINS
-    from vib.report import _DOMAINS as REPORT_DOMAINS
+    from vib.report.data import DOMAINS as REPORT_DOMAINS
 
     assert REPORT_DOMAINS == DOMAINS
 
@@ -631,7 +646,8 @@ def test_report_without_step_study_does_not_re_run(report: Path) -> None:
 def test_step_study_of_a_run_whose_manifest_is_gone_is_stated(
     study: Path, tmp_path: Path
 ) -> None:
-    from vib.report import _pair_architecture, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.steps import pair_architecture
 
     copy = tmp_path / "run"
     shutil.copytree(run_folder(study, "seed_example"), copy)
@@ -640,7 +656,7 @@ def test_step_study_of_a_run_whose_manifest_is_gone_is_stated(
     data["provenance"]["manifest"] = str(tmp_path / "gone.yaml")
     summary_file.write_text(json.dumps(data))
     with pytest.raises(ReportError, match=r"gone\.yaml.*not readable.*step study"):
-        _pair_architecture(_run_from_folder(copy))
+        pair_architecture(run_from_folder(copy))
 
 
 def test_cli_has_a_step_study_flag() -> None:
@@ -657,18 +673,18 @@ def test_cli_has_a_step_study_flag() -> None:
 
 
 def test_column_texts_share_the_decimals_of_the_largest_magnitude() -> None:
-    from vib.report import _column_texts
+    from vib.report.data import column_texts
 
     # 4 significant digits for the largest |value| (123.456 -> 1 decimal), the same for all
-    assert _column_texts([123.456, 0.04, -7.0, None, float("nan")]) == [
+    assert column_texts([123.456, 0.04, -7.0, None, float("nan")]) == [
         "123.5", "0.0", "-7.0", "", ""]
-    assert _column_texts([0.0002704, 0.0031]) == ["0.000270", "0.003100"]
-    assert _column_texts([65.2, 108.9], 3) == ["65", "109"]
-    assert _column_texts([0.99999, 0.5]) == ["1.000", "0.500"]  # 1.000 after rounding
-    assert _column_texts([0.0, None]) == ["0", ""]
-    assert _column_texts([-0.00001, 12.0]) == ["0.00", "12.00"]  # no "-0.00"
+    assert column_texts([0.0002704, 0.0031]) == ["0.000270", "0.003100"]
+    assert column_texts([65.2, 108.9], 3) == ["65", "109"]
+    assert column_texts([0.99999, 0.5]) == ["1.000", "0.500"]  # 1.000 after rounding
+    assert column_texts([0.0, None]) == ["0", ""]
+    assert column_texts([-0.00001, 12.0]) == ["0.00", "12.00"]  # no "-0.00"
     # more than nine decimals: each value with its own four significant digits
-    assert _column_texts([1.5e-12, 2.25e-13]) == ["1.5e-12", "2.25e-13"]
+    assert column_texts([1.5e-12, 2.25e-13]) == ["1.5e-12", "2.25e-13"]
 
 
 def design_row(i: int, fuel: float, **slots: str) -> dict:
@@ -680,10 +696,10 @@ def design_row(i: int, fuel: float, **slots: str) -> dict:
 
 
 def test_comparison_of_a_design_space_leads_with_the_ranking_and_shows_slots_once() -> None:
-    from vib.report import _comparison_html
+    from vib.report.html import comparison_html
 
     rows = [design_row(1, 3.0, gen="dc", ecs="bleed"), design_row(2, 1.5, gen="ac", ecs="elec")]
-    page = _comparison_html(rows)
+    page = comparison_html(rows)
     head, *body = table_after("<h2>x</h2>" + page, "<h2>x</h2>")
     # the slot columns stand for the architecture (its name is the same slot=value words)
     assert head[:7] == ["rank", "ecs", "gen", "fuel Δ [kg]", "fuel Δ [%]", "total peak [kW]",
@@ -700,10 +716,10 @@ def test_comparison_of_a_design_space_leads_with_the_ranking_and_shows_slots_onc
 
 
 def test_a_long_comparison_shows_the_top_ten_and_folds_the_whole_table() -> None:
-    from vib.report import _comparison_html
+    from vib.report.html import comparison_html
 
     rows = [design_row(i, 20.0 - i, gen=f"g{i}") for i in range(1, 16)]
-    page = _comparison_html(rows)
+    page = comparison_html(rows)
     short = table_after("<h2>x</h2>" + page, "<h2>x</h2>")
     assert short[0] == ["rank", "gen", "fuel Δ [kg]", "fuel Δ [%]", "total peak [kW]"]
     assert [r[:2] for r in short[1:]] == [[str(k), f"g{16 - k}"] for k in range(1, 11)]
@@ -713,22 +729,30 @@ def test_a_long_comparison_shows_the_top_ten_and_folds_the_whole_table() -> None
     assert len(whole) == 16 and whole[-1][:2] == ["15", "g1"]
 
 
-def test_a_probe_without_flow_says_so_instead_of_a_figure(study: Path) -> None:
-    from vib.report import _run_from_folder, _run_section
+def test_a_probe_without_flow_says_so_instead_of_a_figure(study: Path, tmp_path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
 
-    run = _run_from_folder(run_folder(study, "seed_example"))
-    signal = run.summary["probes"]["engine_shaft"]["signal"]
-    assert run.frame is not None
-    run.frame[signal] = 1e-17 * np.sin(np.arange(len(run.frame)))  # round-off, no power
+    from vib.report.build import run_section
+    from vib.report.data import run_from_folder
+
+    folder = tmp_path / "run"
+    shutil.copytree(run_folder(study, "seed_example"), folder)
+    signal = summary(study, "seed_example")["probes"]["engine_shaft"]["signal"]
+    table = pq.read_table(folder / "timeseries.parquet")
+    noise = 1e-17 * np.sin(np.arange(table.num_rows))  # round-off, no power
+    table = table.set_column(table.schema.get_field_index(signal), signal, pa.array(noise))
+    pq.write_table(table, folder / "timeseries.parquet")
+    run = run_from_folder(folder)
     run.key = "r01-x"
     drawn: list[str] = []
-    section = _run_section(run, {}, lambda sec, name, draw, alt: drawn.append(name))
+    section = run_section(run, {}, lambda sec, name, draw, alt: drawn.append(name))
     assert drawn == ["r01-x-domains.png"]  # the mission view (its panel says "no flow")
     (note,) = [b for b in section.blocks if 'class="noflow"' in b]
     assert f"engine_shaft ({signal}, mechanical): no flow; |P| ≤ 1 µW over the whole run" in note
-    from vib.report import _figure_domains
+    from vib.report.figures import figure_domains
 
-    (ax,) = _figure_domains(run, ()).axes
+    (ax,) = figure_domains(run, ()).axes
     assert [t.get_text() for t in ax.texts] == ["no flow (|P| ≤ 1 µW throughout the run)"]
     assert ax.get_ylim() == (-1.0, 1.0)  # not a 1e-17 kW axis
 
@@ -744,16 +768,16 @@ def test_contents_link_to_every_section(report: Path) -> None:
 
 def test_design_points_named_by_their_slots_get_slot_columns_and_many_runs_fold_contents(
 ) -> None:
-    from vib.report import _comparison_html, _page, _Section
+    from vib.report.html import Section, comparison_html, render_page
 
     # rows from the runs' summaries (no comparison.csv): the slots are only in the name
     rows = [{k: v for k, v in design_row(i, float(i), gen=f"g{i}", ecs="bleed").items()
              if not k.startswith("slot:")} for i in (2, 1)]
-    head, *body = table_after("<h2>x</h2>" + _comparison_html(rows), "<h2>x</h2>")
+    head, *body = table_after("<h2>x</h2>" + comparison_html(rows), "<h2>x</h2>")
     assert head[:4] == ["rank", "ecs", "gen", "fuel Δ [kg]"]
     assert [r[:3] for r in body] == [["1", "bleed", "g1"], ["2", "bleed", "g2"]]
-    sections = [_Section("Comparison", 2), *(_Section(f"Run r{i}", 2) for i in range(9))]
-    page = _page(Path("."), "study", [], sections)
+    sections = [Section("Comparison", 2), *(Section(f"Run r{i}", 2) for i in range(9))]
+    page = render_page(Path("."), "study", [], sections)
     nav = page[page.index("<nav"):page.index("</nav>")]
     assert nav.index('href="#sec-comparison"') < nav.index("<details><summary>9 runs</summary>")
     assert nav.count("<li>") == 1 + 1 + 9 and 'href="#sec-run-r8"' in nav
