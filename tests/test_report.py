@@ -781,3 +781,91 @@ def test_design_points_named_by_their_slots_get_slot_columns_and_many_runs_fold_
     nav = page[page.index("<nav"):page.index("</nav>")]
     assert nav.index('href="#sec-comparison"') < nav.index("<details><summary>9 runs</summary>")
     assert nav.count("<li>") == 1 + 1 + 9 and 'href="#sec-run-r8"' in nav
+
+
+# --- vib plot-profile ---------------------------------------------------------------------
+
+
+def test_plot_profile_cli_writes_next_to_the_profile_and_refuses_to_overwrite(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from vib.cli import main
+
+    profiles = tmp_path / "profiles"
+    profiles.mkdir()
+    for name in ("seed_example.csv", "seed_example.yaml"):
+        shutil.copy(ROOT / "profiles" / name, profiles / name)
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)  # the working directory gets nothing
+    png = profiles / "seed_example.png"
+    assert main(["plot-profile", str(profiles / "seed_example.yaml")]) == 0
+    assert capsys.readouterr().out == f"{png}\n"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert list(elsewhere.iterdir()) == []
+    before = png.read_bytes()
+    # again: refused, in the command line's words, and the file is kept
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"),
+                 "--channel", "spool_speed"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"vib plot-profile: error: {png}: exists; use --force to replace it, or --out "
+                   "to write elsewhere\n")
+    assert "overwrite=True" not in err
+    assert png.read_bytes() == before
+    # --force replaces it (one channel: another figure)
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--channel", "spool_speed",
+                 "--force"]) == 0
+    assert png.read_bytes() != before
+    # --out: a file, or a folder to write <name>.png into
+    capsys.readouterr()
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--out", str(elsewhere)]) == 0
+    assert capsys.readouterr().out == f"{elsewhere / 'seed_example.png'}\n"
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--out",
+                 str(elsewhere / "seed_example.png")]) == 2
+    assert "use --force" in capsys.readouterr().err
+
+
+# --- profile plots: busy groups as bands, and a zoom on their busiest window --------------
+
+
+def test_a_channel_is_busy_when_it_spans_its_range_within_a_pixel_column() -> None:
+    from vib.report.profile_plot import BAND_COLUMNS, busy_at_scale
+
+    t = np.arange(57_001) * 0.1  # a 95 min mission at 10 Hz: 57 samples per pixel column
+    # a 1 Hz oscillation covers its whole range inside every 5.7 s column
+    assert busy_at_scale(np.sin(2 * np.pi * t))
+    # a climb (a ramp) and steps move by 1/1000 of their range per column at most
+    assert not busy_at_scale(t / t[-1])
+    assert not busy_at_scale(np.floor(t / 600.0))
+    # too few samples to fill the columns: drawn as a line
+    assert not busy_at_scale(np.sin(2 * np.pi * t[: 3 * BAND_COLUMNS]))
+
+
+def test_column_range_is_each_columns_minimum_and_maximum() -> None:
+    from vib.report.profile_plot import column_range
+
+    t = np.arange(6.0)
+    v = np.array([1.0, -2.0, 3.0, 0.5, 4.0, -1.0])
+    edges, low, high = column_range(t, v, 3)  # columns [1, -2], [3, 0.5], [4, -1]
+    np.testing.assert_array_equal(edges, [0.0, 2.0, 4.0, 5.0])
+    np.testing.assert_array_equal(low, [-2.0, 0.5, -1.0, -1.0])
+    np.testing.assert_array_equal(high, [1.0, 3.0, 4.0, 4.0])
+
+
+def test_the_busiest_window_is_where_the_series_change_most() -> None:
+    from vib.report.profile_plot import busiest_window
+
+    rng = np.random.default_rng(7)
+    t = np.arange(57_001) * 0.1
+    quiet = 0.1 * rng.normal(size=t.size)
+    burst = quiet.copy()
+    inside = (t >= 3000.0) & (t < 3060.0)
+    burst[inside] *= 10.0  # 100x the squared changes for 60 s
+    window = busiest_window(t, [quiet, burst])
+    assert window is not None
+    start, end = window
+    assert end - start == 60.0
+    # the window holds the burst: its start within one sample of the burst's
+    assert abs(start - 3000.0) <= 0.1 + 1e-9
+    # a profile shorter than three windows gets no zoom
+    assert busiest_window(t[:1500], [burst[:1500]]) is None

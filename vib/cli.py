@@ -377,11 +377,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot_profile(args: argparse.Namespace) -> int:
+    from vib.errors import ReportError
     from vib.profile import load_profile
     from vib.report import plot_profile
 
     profile = load_profile(args.profile)
-    out = args.out or Path(f"{profile.name}.png")
+    # next to the profile's data file (never silently into the working directory)
+    out = args.out or profile.path.with_name(f"{profile.name}.png")
+    if out.is_dir():
+        out = out / f"{profile.name}.png"
+    if out.exists() and not args.force:
+        msg = f"{out}: exists; use --force to replace it, or --out to write elsewhere"
+        raise ReportError(msg)
     path = plot_profile(profile, out, args.channel or None, overwrite=args.force)
     print(path)
     return 0
@@ -479,7 +486,8 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
 
     p = sub.add_parser("plot-profile", help="plot a flight profile's channels with its phases")
     p.add_argument("profile", type=Path, help="profile data file, sidecar or stem")
-    p.add_argument("--out", type=Path, default=None, help="PNG file (default: <name>.png)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="PNG file or folder (default: <name>.png next to the profile's data file)")
     p.add_argument("--channel", action="append", help="only these channels (repeatable)")
     p.add_argument("--force", action="store_true", help="overwrite an existing PNG")
     p.set_defaults(handler=_cmd_plot_profile)

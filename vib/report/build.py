@@ -214,14 +214,14 @@ def write_report(
     for run in all_runs:
         if run.data is not None:
             run.data.release()
-    extra_sections(source, out, sections)
+    extra = extra_sections(source, out, sections)
     text = render_page(source, kind, all_runs, sections)
     try:
         atomic_write_bytes(page, text.encode("utf-8"))
     except OSError as e:
         msg = f"{page}: cannot write the report: {e.strerror or e}"
         raise ReportError(msg) from e
-    written = set(report_references(text))
+    written = {f.name for f in figures} | {n for s in extra for b in s.blocks for n in report_references(b)}
     for name in old:  # figures of the replaced report that this one does not show
         stale = out / name
         if name not in written and Path(name).name == name and name.endswith(".png"):
@@ -425,14 +425,15 @@ def run_section(run: Run, cache: PhaseCache, figure: AddFigure, *, figures: bool
     return sec
 
 
-def extra_sections(source: Path, fig_dir: Path, sections: list[Section]) -> None:
-    """Append the sections of :data:`EXTRA_SECTIONS` whose files ``source`` holds.
+def extra_sections(source: Path, fig_dir: Path, sections: list[Section]) -> list[Section]:
+    """Add the sections of :data:`EXTRA_SECTIONS` whose files ``source`` holds; return them.
 
     Each module is imported only then (it may not be installed with this vib; a missing
     module or a failing section is stated in the section, the report is still written).
     They go before the per-run sections, after the cross-run ones.
     """
     at = next((i for i, s in enumerate(sections) if s.title.startswith("Run ")), len(sections))
+    added = []
     for files, module, title in EXTRA_SECTIONS:
         if not any((source / f).is_file() for f in files):
             continue
@@ -447,4 +448,6 @@ def extra_sections(source: Path, fig_dir: Path, sections: list[Section]) -> None
         else:
             sec.blocks.append(str(fragment))
         sections.insert(at, sec)
+        added.append(sec)
         at += 1
+    return added

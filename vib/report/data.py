@@ -417,9 +417,6 @@ def comparison_rows(
     source: Path, kind: str, runs: Sequence[Run]
 ) -> tuple[list[dict[str, Any]], str]:
     """The comparison rows (SI values, as in comparison.csv) and where they come from."""
-    from vib.study import PlannedRun, RunOutcome, RunSpec, StudyResult
-    from vib.study import comparison_rows as study_rows
-
     csv = source / "comparison.csv"
     if kind == "study" and csv.is_file():
         import pandas as pd
@@ -434,6 +431,10 @@ def comparison_rows(
             for r in table.to_dict(orient="records")
         ]
         return rows, "comparison.csv"
+    # only here: a study with its comparison.csv (the usual case) does not need vib.study
+    from vib.study import PlannedRun, RunOutcome, RunSpec, StudyResult
+    from vib.study import comparison_rows as study_rows
+
     outcomes = []
     for r in runs:
         spec = RunSpec(
