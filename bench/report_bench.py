@@ -13,7 +13,8 @@ Make the design-space study once (about 10 min on 2 cores)::
 
 Each measurement runs ``vib report STUDY_DIR --out <tmp> --force`` in a fresh Python process
 (imports included, as a user waits for them) that reports its own peak resident set size
-(``resource.getrusage(RUSAGE_SELF).ru_maxrss``) and its wall time; the bench prints them with
+(``resource.getrusage(RUSAGE_SELF).ru_maxrss``), its wall time and its CPU time (user +
+system: less sensitive to a loaded machine than the wall time); the bench prints them with
 the number of PNGs written. ``--vib`` puts another checkout first on ``PYTHONPATH`` (to measure
 the code before a change against the same study). Nothing is asserted: the numbers depend on
 the machine and its load.
@@ -40,8 +41,9 @@ t0 = time.perf_counter()
 from vib.cli import main
 code = main(sys.argv[1:])
 wall = time.perf_counter() - t0
-peak_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # Linux: kilobytes
-print(json.dumps({"exit": code, "wall_s": wall, "peak_mb": peak_kb / 1024}))
+usage = resource.getrusage(resource.RUSAGE_SELF)  # ru_maxrss: kilobytes on Linux
+print(json.dumps({"exit": code, "wall_s": wall, "cpu_s": usage.ru_utime + usage.ru_stime,
+                  "peak_mb": usage.ru_maxrss / 1024}))
 """
 
 
@@ -61,7 +63,8 @@ def measure(study: Path, out: Path, vib_root: Path, extra: list[str]) -> dict[st
     if result["exit"] != 0:
         msg = f"vib report exited {result['exit']}:\n{proc.stderr[-3000:]}"
         raise SystemExit(msg)
-    return {"process_s": elapsed, "report_s": result["wall_s"], "peak_mb": result["peak_mb"],
+    return {"process_s": elapsed, "report_s": result["wall_s"], "cpu_s": result["cpu_s"],
+            "peak_mb": result["peak_mb"],
             "pngs": len(list(out.glob("*.png")))}
 
 
@@ -90,10 +93,11 @@ def main(argv: list[str] | None = None) -> int:
         study = smoke_study(Path(tmp)) if args.smoke else args.study
         runs = len(json.loads((study / "study.json").read_text(encoding="utf-8"))["runs"])
         print(f"vib report of {study} ({runs} runs), vib from {args.vib}")
-        print(f"{'#':>2}  {'process [s]':>11}  {'report [s]':>10}  {'peak RSS [MB]':>13}  {'PNGs':>4}")
+        print(f"{'#':>2}  {'process [s]':>11}  {'report [s]':>10}  {'CPU [s]':>7}  "
+              f"{'peak RSS [MB]':>13}  {'PNGs':>4}")
         for i in range(1 if args.smoke else args.repeat):
             r = measure(study, Path(tmp) / f"report{i}", args.vib, extra)
-            print(f"{i + 1:>2}  {r['process_s']:>11.1f}  {r['report_s']:>10.1f}  "
+            print(f"{i + 1:>2}  {r['process_s']:>11.1f}  {r['report_s']:>10.1f}  {r['cpu_s']:>7.1f}  "
                   f"{r['peak_mb']:>13.0f}  {r['pngs']:>4}")
     return 0
 

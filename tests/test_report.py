@@ -483,8 +483,10 @@ def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
     fig = figure_energy_fuel(runs)
 
     def bars(ax) -> list[float]:
-        rects = [p for p in ax.patches if isinstance(p, Rectangle)]
-        return [r.get_height() if n_runs <= FEW_RUNS else r.get_width() for r in rects]
+        if n_runs <= FEW_RUNS:  # Axes.bar: a Rectangle per bar
+            return [p.get_height() for p in ax.patches if isinstance(p, Rectangle)]
+        # many runs: one collection of rectangles per chart; a bar's width is its x extent
+        return [float(np.ptp(path.vertices[:, 0])) for c in ax.collections for path in c.get_paths()]
 
     expected = {
         "electric": [float(i) for i in range(1, n_runs + 1)],

@@ -36,6 +36,7 @@ from vib.report.data import (
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.collections import PolyCollection
     from matplotlib.figure import Figure
 
     from vib.profile import Phase
@@ -106,15 +107,33 @@ def new_figure(width: float, height: float) -> Figure:
     return fig
 
 
+def png_bytes(fig: Figure) -> bytes:
+    """``fig`` as PNG: one draw of its Agg canvas, encoded by Pillow.
+
+    ``Figure.savefig`` draws a constrained-layout figure twice (once to lay it out, once to
+    render it); one ``canvas.draw()`` does both, about half the time for the same pixels.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from PIL import Image
+
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    canvas.draw()  # type: ignore[no-untyped-call]  # matplotlib leaves it unannotated
+    width, height = canvas.get_width_height(physical=True)
+    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(),  # type: ignore[no-untyped-call]
+                             "raw", "RGBA", 0, 1)
+    buffer = io.BytesIO()
+    image.save(buffer, format="png", dpi=(fig.dpi, fig.dpi))
+    return buffer.getvalue()
+
+
 def save_png(fig: Figure, path: Path) -> None:
     """Write ``fig`` to ``path`` as PNG (atomically), then clear it."""
-    buffer = io.BytesIO()
     try:
-        fig.savefig(buffer, format="png", metadata={"Software": None})
+        data = png_bytes(fig)
     finally:
         fig.clear()
     try:
-        atomic_write_bytes(path, buffer.getvalue())
+        atomic_write_bytes(path, data)
     except OSError as e:
         msg = f"{path}: cannot write the figure: {e.strerror or e}"
         raise ReportError(msg) from e
@@ -123,6 +142,11 @@ def save_png(fig: Figure, path: Path) -> None:
 def time_axis(t0: float, t1: float) -> tuple[float, str]:
     """Scale [s per unit] and unit of a time axis for a run spanning [t0, t1] s."""
     return (60.0, "min") if t1 - t0 > MINUTES_ABOVE else (1.0, "s")
+
+
+def wrapped(title: str, width_in: float, font_pt: float = 10.0) -> str:
+    """``title`` in lines that fit a figure ``width_in`` wide (about 0.55 em per character)."""
+    return "\n".join(textwrap.wrap(title, max(20, int(72.0 * width_in / (0.55 * font_pt)))))
 
 
 def style(ax: Axes) -> None:
@@ -199,6 +223,38 @@ def focus(
             fontsize=7, color="0.3")
 
 
+def hbars(
+    ax: Axes,
+    y: FloatArray,
+    widths: Sequence[float] | FloatArray,
+    left: FloatArray | None = None,
+    height: float = 0.7,
+    **props: Any,
+) -> PolyCollection:
+    """Horizontal bars as one collection (a study of 39 runs draws some 350 bars).
+
+    One :class:`~matplotlib.collections.PolyCollection` instead of a ``Rectangle`` patch
+    per bar (``Axes.barh``): the same picture, drawn and laid out in a fraction of the time.
+    Missing (NaN) widths draw no bar.
+    """
+    from matplotlib.collections import PolyCollection
+
+    w = np.asarray(widths, dtype=np.float64)
+    x0 = np.zeros_like(w) if left is None else np.asarray(left, dtype=np.float64)
+    keep = np.isfinite(w) & np.isfinite(x0)
+    x1 = x0 + np.where(keep, w, 0.0)
+    lo, hi = y - height / 2, y + height / 2
+    verts = [((a, b), (c, b), (c, d), (a, d)) for a, b, c, d, k in zip(x0, lo, x1, hi, keep, strict=True) if k]
+    bars = PolyCollection(verts, **props)
+    bars.sticky_edges.x.append(0.0)  # as Axes.barh: no margin below a bar's base at zero
+    ax.add_collection(bars, autolim=False)
+    if keep.any():
+        ax.update_datalim(np.column_stack((np.concatenate((x0[keep], x1[keep])),
+                                           np.concatenate((lo[keep], hi[keep])))))
+    ax.autoscale_view()
+    return bars
+
+
 def from_zero(ax: Axes, axis: str) -> None:
     """Magnitudes compared across runs: the value axis includes zero."""
     if axis == "y":
@@ -263,8 +319,8 @@ def figure_criteria(run: Run, probe: str, phases: Sequence[Phase]) -> Figure:
     ax.set_ylabel("power [kW]", fontsize=8)
     style(ax)
     legend_below(ax)
-    fig.suptitle(f"{run.label}: {probe} = {meta['signal']} ({meta['domain']}), "
-                 f"window T = {window:g} s", fontsize=10)
+    fig.suptitle(wrapped(f"{run.label}: {probe} = {meta['signal']} ({meta['domain']}), "
+                         f"window T = {window:g} s", width), fontsize=10)
     return fig
 
 
@@ -302,7 +358,8 @@ def figure_domains(run: Run, phases: Sequence[Phase]) -> Figure:
         style(ax)
     axes[-1].set_xlim(0.0, (t1 - t0) / scale)
     axes[-1].set_xlabel(f"time since start [{unit}]", fontsize=8)
-    fig.suptitle(f"{run.label}: non-propulsive power per domain ({run.profile})", fontsize=10)
+    fig.suptitle(wrapped(f"{run.label}: non-propulsive power per domain ({run.profile})", width),
+                 fontsize=10)
     return fig
 
 
@@ -348,23 +405,24 @@ def figure_energy_fuel_many(runs: Sequence[Run], groups: Sequence[str]) -> Figur
             if broken_down:
                 left = np.zeros(len(runs))
                 for label, colour, kg in _fuel_terms(runs):
-                    ax.barh(y, kg, 0.7, left=left, color=colour, label=label, edgecolor="white",
-                            lw=0.3)
+                    hbars(ax, y, kg, left, facecolors=colour, label=label, edgecolors="white",
+                          linewidths=0.3)
                     left += kg
                 ax.plot(values, y, marker="|", ms=9, mew=1.6, color="black", ls="none",
                         label="fuel delta (off-takes only)")
                 ax.set_xlabel("fuel [kg]", fontsize=8)
                 ax.set_title("fuel by cause, and the fuel delta", fontsize=9)
-                ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.6 / (1 + 0.1 * len(runs))),
-                          frameon=False, ncols=3)
+                # under the axis label: 4 font sizes (28 pt) below the axes
+                ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                          borderaxespad=4.0, frameon=False, ncols=3)
             else:
-                ax.barh(y, values, 0.7, color="#ff7f0e")
+                hbars(ax, y, values, facecolors="#ff7f0e")
                 ax.set_xlabel("fuel delta [kg]", fontsize=8)
                 ax.set_title("fuel delta", fontsize=9)
             ax.axvline(0.0, color="0.3", lw=0.6)
         else:
-            ax.barh(y, [energy_kwh(r, column) for r in runs], 0.7, color=DOMAIN_COLOURS[column],
-                    hatch="//" if column == "total" else None, edgecolor="white", lw=0.3)
+            hbars(ax, y, [energy_kwh(r, column) for r in runs], facecolors=DOMAIN_COLOURS[column],
+                  hatch="//" if column == "total" else None, edgecolors="white", linewidths=0.3)
             ax.set_xlabel("energy [kWh]", fontsize=8)
             ax.set_title(column if column != "total" else "total (probes in the total)", fontsize=9)
             from_zero(ax, "x")
