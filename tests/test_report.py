@@ -871,3 +871,84 @@ def test_the_busiest_window_is_where_the_series_change_most() -> None:
     assert abs(start - 3000.0) <= 0.1 + 1e-9
     # a profile shorter than three windows gets no zoom
     assert busiest_window(t[:1500], [burst[:1500]]) is None
+
+
+# --- large studies: per-run figures for the runs a reader needs; extra sections ------------
+
+
+def test_a_large_study_draws_figures_for_the_best_the_worst_and_the_baseline(study: Path) -> None:
+    from vib.report.build import figure_runs
+    from vib.report.data import Run, RunData
+
+    data = RunData(run_folder(study, "seed_example") / "timeseries.parquet")
+    fuels = [3.0, 1.0, 5.0, 2.0, 9.0, 4.0, 0.5, 7.0, 6.0]  # best: #7 (0.5 kg), worst: #5 (9 kg)
+    runs = [Run("", f"arch {i}", f"arch{i}", "p", Path(f"run{i}"), "ok", data=data,
+                summary={"fuel": {"delta_kg": f}, "total": {"peak_W": 1.0}})
+            for i, f in enumerate(fuels, 1)]
+    runs.append(Run("", "broken", "broken", "p", Path("run10"), "failed"))
+    names = [r.label for r in figure_runs(runs, None, Path("."))]
+    assert names == ["arch 1", "arch 5", "arch 7"]  # baseline (the first run), worst, best
+    # --runs adds runs (by folder name, label or architecture), in the study's order
+    named = figure_runs(runs, ["run3", "arch 8"], Path("."))
+    assert [r.label for r in named] == ["arch 1", "arch 3", "arch 5", "arch 7", "arch 8"]
+    assert figure_runs(runs, ["all"], Path(".")) == runs[:9]
+    with pytest.raises(ReportError, match=r"--runs 'nope': no run of \. has this folder name"):
+        figure_runs(runs, ["nope"], Path("."))
+    with pytest.raises(ReportError, match=r"--runs: run run10 has no results \(status failed\)"):
+        figure_runs(runs, ["broken"], Path("."))
+    # a small study: every run with its figures
+    assert figure_runs(runs[:6], None, Path(".")) == runs[:6]
+
+
+def test_cli_runs_option_takes_comma_separated_names() -> None:
+    from vib.report import add_report_parser
+
+    parser = argparse.ArgumentParser()
+    add_report_parser(parser.add_subparsers())
+    args = parser.parse_args(["report", "x", "--runs", "a,b", "--runs", "c"])
+    assert args.runs == [["a", "b"], ["c"]]
+    with pytest.raises(SystemExit):
+        parser.parse_args(["report", "x", "--runs", ","])
+
+
+def test_extra_sections_join_the_page_through_the_hook(
+    study: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+    import types
+
+    from vib.report import write_report
+
+    source = tmp_path / "study"
+    shutil.copytree(study, source)
+    (source / "optimization.json").write_text("{}")
+    (source / "uncertainty.json").write_text("{}")
+    calls: list[tuple[Path, Path]] = []
+
+    def html_section(out_dir: Path, fig_dir: Path) -> str:
+        calls.append((out_dir, fig_dir))
+        (fig_dir / "optimization_front.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+        return '<p>front</p><img src="optimization_front.png" alt="front">'
+
+    module = types.ModuleType("vib.optimize_report")
+    module.html_section = html_section  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "vib.optimize_report", module)
+    # vib.uncertainty_report is not installed here: its section says so, the page is written
+    monkeypatch.setitem(sys.modules, "vib.uncertainty_report", None)
+    out = tmp_path / "report"
+    page = write_report(source, out)
+    assert calls == [(source, out)]
+    text = page.read_text(encoding="utf-8")
+    sections = re.findall(r'<section id="([^"]+)">\n<h2>([^<]+)</h2>', text)
+    titles = [t for _, t in sections]
+    # after the cross-run sections, before the runs; each with its anchor in the contents
+    assert titles.index("Optimization") == titles.index("Loop statistics") + 1
+    assert titles.index("Uncertainty and sensitivity") == titles.index("Optimization") + 1
+    assert titles[titles.index("Uncertainty and sensitivity") + 1].startswith("Run ")
+    links = parse(page)
+    assert "#sec-optimization" in links.anchors and "#sec-uncertainty-and-sensitivity" in links.anchors
+    assert "<p>front</p>" in text
+    assert "vib.uncertainty_report is not available" in text
+    # the section's own figure is kept when the report is replaced
+    write_report(source, out, force=True)
+    assert (out / "optimization_front.png").is_file()
