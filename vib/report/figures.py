@@ -396,7 +396,9 @@ def figure_energy_fuel_many(runs: Sequence[Run], groups: Sequence[str]) -> Figur
     broken_down = all(r.summary.get("fuel_breakdown") for r in runs)
     columns = [*groups, *(["fuel"] if fueled else [])]
     fig = new_figure(16.0, 1.8 + 0.24 * len(runs))
-    axes = fig.subplots(1, len(columns), sharey=True, squeeze=False,
+    # not sharey: shared axes would update all 39 ticks of every chart at each draw (half
+    # the figure's time); the run names are ticks of the first chart only
+    axes = fig.subplots(1, len(columns), squeeze=False,
                         width_ratios=[1.0] * len(groups) + ([1.6] if fueled else []))[0]
     y = np.arange(len(runs), dtype=np.float64)
     for ax, column in zip(axes, columns, strict=True):
@@ -427,8 +429,11 @@ def figure_energy_fuel_many(runs: Sequence[Run], groups: Sequence[str]) -> Figur
             ax.set_title(column if column != "total" else "total (probes in the total)", fontsize=9)
             from_zero(ax, "x")
         style(ax)
+    for ax in axes:
+        ax.set_ylim(len(runs) - 0.4, -0.6)  # the best-ranked run on top
+        if ax is not axes[0]:
+            ax.set_yticks([])
     axes[0].set_yticks(y, [short_label(r.label) for r in runs], fontsize=7)
-    axes[0].invert_yaxis()  # the best-ranked run on top
     slots = [m.group(1) for m in map(SLOT_WORD.match, runs[0].label.split()) if m]
     key = f"; runs: {' / '.join(slots)}" if short_label(runs[0].label) != runs[0].label else ""
     fig.suptitle("energy per domain and fuel per run (ranked by fuel delta, then total "
