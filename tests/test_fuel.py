@@ -161,7 +161,8 @@ def test_report_stacks_the_breakdown_per_run() -> None:
 
     from matplotlib.patches import Rectangle
 
-    from vib.report import _figure_fuel_breakdown, _Run
+    from vib.report.data import Run as _Run
+    from vib.report.figures import figure_fuel_breakdown as _figure_fuel_breakdown
 
     def run(i: int, terms: dict[str, float]) -> _Run:
         terms = {**terms, "total": sum(terms.values())}
