@@ -24,22 +24,25 @@ from vib.report.figures import legend_inside, new_figure, style
 from vib.report.html import Section, table
 
 if TYPE_CHECKING:
-    import pandas as pd
     from matplotlib.figure import Figure
 
     from vib.manifest import Architecture
+    from vib.record import RunResult
 
 #: Adds a figure to a section: (section, file name, draw, caption).
 AddFigure = Callable[[Section, str, Callable[[], "Figure"], str], None]
 
 
-def frame_column(frame: pd.DataFrame) -> Callable[[str], FloatArray | None]:
-    """A column getter of a DataFrame: the column as floats, ``None`` if it is absent."""
+def result_column(result: RunResult) -> Callable[[str], FloatArray | None]:
+    """A column getter of a simulation result: the signal as floats, ``None`` if absent.
+
+    Reads ``result.columns`` / ``result.values`` (not a DataFrame: nothing is copied).
+    """
+    index = {name: j for j, name in enumerate(result.columns)}
 
     def get(name: str) -> FloatArray | None:
-        if name not in frame.columns:
-            return None
-        return np.asarray(frame[name].to_numpy(), dtype=np.float64)
+        j = index.get(name)
+        return None if j is None else np.asarray(result.values[:, j], dtype=np.float64)
 
     return get
 
@@ -114,11 +117,10 @@ def step_study(
     for h in steps:
         inv = simulate(inverse, start=start, stop=stop, step=h)
         dire = simulate(direct, start=start, stop=stop, step=h)
-        f_inv, f_dir = inv.frame(), dire.frame()
-        comps = demand_components(list(f_dir.columns))
+        col_inv, col_dir = result_column(inv), result_column(dire)
+        comps = demand_components(dire.columns)
         energies = [
-            (actuator_energy(inv.time, frame_column(f_inv), c),
-             actuator_energy(dire.time, frame_column(f_dir), c))
+            (actuator_energy(inv.time, col_inv, c), actuator_energy(dire.time, col_dir, c))
             for c in comps
         ]
         both = [(a, b) for a, b in energies if a is not None and b is not None]
@@ -133,8 +135,10 @@ def step_study(
             raise ReportError(msg)
         units = dict(zip(dire.columns, dire.units, strict=True))
         worst = 0.0
-        for demand, actual in zip(*demand_pairs(list(f_dir.columns)), strict=True):
-            err = np.asarray(f_dir[demand].to_numpy() - f_dir[actual].to_numpy(), dtype=np.float64)
+        at = {name: j for j, name in enumerate(dire.columns)}
+        for demand, actual in zip(*demand_pairs(dire.columns), strict=True):
+            err = np.asarray(dire.values[:, at[demand]] - dire.values[:, at[actual]],
+                             dtype=np.float64)
             if units.get(actual, "") == "rad":
                 err = np.degrees(err)
             worst = max(worst, float(np.max(np.abs(err))))
