@@ -168,11 +168,12 @@ def test_the_page_links_only_to_the_figures_it_wrote(report: Path) -> None:
 
 
 def test_fig11_shows_the_seed_criteria(study: Path) -> None:
-    from vib.report import _figure_criteria, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import figure_criteria
 
-    run = _run_from_folder(run_folder(study, "seed_example"))
+    run = run_from_folder(run_folder(study, "seed_example"))
     crit = run.summary["criteria"]["engine_shaft"]
-    fig = _figure_criteria(run, "engine_shaft", ())
+    fig = figure_criteria(run, "engine_shaft", ())
     ax = fig.axes[0]
     lines = {line.get_label(): line for line in ax.get_lines()}
     peak_kw, avg_kw = crit["peak_W"] / 1e3, crit["average_W"] / 1e3
@@ -398,7 +399,7 @@ def test_a_copied_run_whose_profile_is_gone_is_reported_without_phases(
     "n", [20_001, 57_001, 1_000_003], ids=["just-over", "95min-at-0.1s", "1e6"]
 )
 def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -> None:
-    from vib.report import _MAX_POINTS, _envelope
+    from vib.report.figures import MAX_POINTS, envelope
 
     rng = np.random.default_rng(n)
     t = np.arange(n) * 0.1
@@ -410,27 +411,30 @@ def test_envelope_keeps_each_bins_first_minimum_and_maximum(kind: str, n: int) -
     }[kind]
     if kind == "nan":
         v[rng.integers(0, n, 5)] = np.nan
-    tx, vx = _envelope(t, v)
+    tx, vx = envelope(t, v)
     # reference: bin by bin, np.argmin / np.argmax (first occurrence; NaN wins), time order
-    edges = np.linspace(0, n, _MAX_POINTS // 2 + 1).astype(np.int64)
+    edges = np.linspace(0, n, MAX_POINTS // 2 + 1).astype(np.int64)
     idx = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         lo, hi = a + int(np.argmin(v[a:b])), a + int(np.argmax(v[a:b]))
         idx += sorted((lo, hi))
+    # and the series' first and last sample, so that the line spans the whole series
+    idx = [0] * int(idx[0] != 0) + idx + [n - 1] * int(idx[-1] != n - 1)
     np.testing.assert_array_equal(tx, t[idx])
     np.testing.assert_array_equal(vx, v[idx])
-    assert tx.size == _MAX_POINTS
+    assert MAX_POINTS <= tx.size <= MAX_POINTS + 2
     short = np.arange(10.0)
-    assert _envelope(short, short)[0] is short  # short series are drawn as they are
+    assert envelope(short, short)[0] is short  # short series are drawn as they are
 
 
 def test_mission_view_shades_and_names_the_phases_inside_the_run(study: Path) -> None:
     from vib.profile import Phase
-    from vib.report import _figure_domains, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import envelope, figure_domains, pixel_points
 
-    run = _run_from_folder(run_folder(study, "seed_example"))  # t = 0 ... 50 s
+    run = run_from_folder(run_folder(study, "seed_example"))  # t = 0 ... 50 s
     phases = (Phase("before", -10.0, 10.0), Phase("inside", 10.0, 30.0), Phase("after", 60.0, 80.0))
-    fig = _figure_domains(run, phases)
+    fig = figure_domains(run, phases)
     (ax,) = fig.axes  # one domain (mechanical): one panel
     spans = sorted((p.get_x(), p.get_x() + p.get_width()) for p in ax.patches)
     # "before" is clipped to the run's start, "after" is outside the run: not drawn
@@ -440,37 +444,49 @@ def test_mission_view_shades_and_names_the_phases_inside_the_run(study: Path) ->
     s = run.summary["domains"]["mechanical"]
     assert average.get_ydata()[0] == pytest.approx(s["average_W"] / 1e3, rel=1e-15)
     # the panel draws the domain's summed probes: here the one probe, in kW
+    # (5001 samples on a 1100 px wide axis: a min/max envelope of two points per pixel
+    # column, which keeps the extremes and both ends)
     frame = pd.read_parquet(run_folder(study, "seed_example") / "timeseries.parquet")
-    np.testing.assert_allclose(power.get_ydata(), frame["generator.P_shaft"] / 1e3, rtol=1e-15)
+    p_kw = frame["generator.P_shaft"].to_numpy() / 1e3
+    t = frame["time"].to_numpy()
+    assert len(p_kw) == 5001
+    expected_t, expected_p = envelope(t, p_kw, pixel_points(11.0))
+    assert 2200 <= len(expected_p) <= 2202
+    np.testing.assert_allclose(power.get_ydata(), expected_p, rtol=1e-15)
+    np.testing.assert_allclose(power.get_xdata(), expected_t, rtol=1e-15)
+    assert max(power.get_ydata()) == p_kw.max() and min(power.get_ydata()) == p_kw.min()
+    assert power.get_xdata()[0] == t[0] and power.get_xdata()[-1] == t[-1]
     assert ax.get_ylabel() == "mechanical\n[kW]"
     assert ax.get_xlabel() == "time since start [s]"
 
 
 def fake_run(i: int, electric_j: float, mechanical_j: float, fuel_kg: float | None) -> object:
     """A run with a summary only (the energy/fuel figure reads nothing else)."""
-    from vib.report import _Run
+    from vib.report.data import Run
 
     summary = {
         "domains": {"electric": {"energy_J": electric_j}, "mechanical": {"energy_J": mechanical_j}},
         "total": {"energy_J": mechanical_j},  # the electric probes feed the shafts: not counted
         "fuel": None if fuel_kg is None else {"delta_kg": fuel_kg, "delta_percent": None},
     }
-    return _Run(f"r{i:02d}", f"arch {i}", f"arch{i}", "p", Path("."), "ok", summary=summary)
+    return Run(f"r{i:02d}", f"arch {i}", f"arch{i}", "p", Path("."), "ok", summary=summary)
 
 
 @pytest.mark.parametrize("n_runs", [2, 9], ids=["grouped-bars", "one-row-per-run"])
 def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
     from matplotlib.patches import Rectangle
 
-    from vib.report import _FEW_RUNS, _figure_energy_fuel
+    from vib.report.figures import FEW_RUNS, figure_energy_fuel
 
     # 3.6e6 J = 1 kWh: run i has i kWh electric, 2 i kWh mechanical (and total), fuel i/10 kg
     runs = [fake_run(i, 3.6e6 * i, 7.2e6 * i, 0.1 * i) for i in range(1, n_runs + 1)]
-    fig = _figure_energy_fuel(runs)
+    fig = figure_energy_fuel(runs)
 
     def bars(ax) -> list[float]:
-        rects = [p for p in ax.patches if isinstance(p, Rectangle)]
-        return [r.get_height() if n_runs <= _FEW_RUNS else r.get_width() for r in rects]
+        if n_runs <= FEW_RUNS:  # Axes.bar: a Rectangle per bar
+            return [p.get_height() for p in ax.patches if isinstance(p, Rectangle)]
+        # many runs: one collection of rectangles per chart; a bar's width is its x extent
+        return [float(np.ptp(path.vertices[:, 0])) for c in ax.collections for path in c.get_paths()]
 
     expected = {
         "electric": [float(i) for i in range(1, n_runs + 1)],
@@ -478,7 +494,7 @@ def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
         "total": [2.0 * i for i in range(1, n_runs + 1)],
         "fuel": [0.1 * i for i in range(1, n_runs + 1)],
     }
-    if n_runs <= _FEW_RUNS:  # one axis of grouped bars (domain by domain), one of fuel
+    if n_runs <= FEW_RUNS:  # one axis of grouped bars (domain by domain), one of fuel
         energy_ax, fuel_ax = fig.axes
         assert bars(energy_ax) == pytest.approx(
             expected["electric"] + expected["mechanical"] + expected["total"], rel=1e-15)
@@ -498,7 +514,8 @@ def test_energy_bars_are_the_summaries_energies_in_kwh(n_runs: int) -> None:
 def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in_view(
     study: Path, built_fmus, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from vib.report import _figure_criteria, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.figures import figure_criteria
 
     # the direct EMA started at rest (start_at_demand: 0) while the profile starts at about
     # -1.2 deg: its controller draws about 1.2 kW for a few steps, five times the 0.24 kW
@@ -512,11 +529,11 @@ def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in
     )
     monkeypatch.setenv("VIB_BUILD_DIR", str(built_fmus.out_dir))
     run_study(plan_study([at_rest], tmp_path / "at_rest"), tmp_path / "at_rest", quiet=True)
-    run = _run_from_folder(run_folder(tmp_path / "at_rest", "seed_example_direct"))
+    run = run_from_folder(run_folder(tmp_path / "at_rest", "seed_example_direct"))
     crit = run.summary["criteria"]["engine_shaft"]
-    p_kw = run.frame["generator.P_shaft"].to_numpy() / 1e3
+    p_kw = run.column("generator.P_shaft") / 1e3
     k = int(np.argmax(p_kw))
-    ax = _figure_criteria(run, "engine_shaft", ()).axes[0]
+    ax = figure_criteria(run, "engine_shaft", ()).axes[0]
     bottom, top = ax.get_ylim()
     assert crit["peak_W"] / 1e3 < top < p_kw[k]
     assert bottom <= crit["average_W"] / 1e3
@@ -524,16 +541,16 @@ def test_a_start_up_transient_is_off_scale_and_stated_while_the_criteria_stay_in
     assert 0 < hidden < 10
     (note,) = [t.get_text() for t in ax.texts if "off scale" in t.get_text()]
     assert note == (f"{hidden} samples off scale; extreme {p_kw[k]:.4g} kW at "
-                    f"t = {run.frame.index[k]:.4g} s")
+                    f"t = {run.time()[k]:.4g} s")
     # the inverse model has no such transient: its axis shows every sample
-    inverse = _run_from_folder(run_folder(study, "seed_example"))
-    ax = _figure_criteria(inverse, "engine_shaft", ()).axes[0]
+    inverse = run_from_folder(run_folder(study, "seed_example"))
+    ax = figure_criteria(inverse, "engine_shaft", ()).axes[0]
     assert not [t for t in ax.texts if "off scale" in t.get_text()]
 
 
 def test_report_domain_order_is_the_criteria_domains() -> None:
     from vib.criteria import DOMAINS
-    from vib.report import _DOMAINS as REPORT_DOMAINS
+    from vib.report.data import DOMAINS as REPORT_DOMAINS
 
     assert REPORT_DOMAINS == DOMAINS
 
@@ -631,7 +648,8 @@ def test_report_without_step_study_does_not_re_run(report: Path) -> None:
 def test_step_study_of_a_run_whose_manifest_is_gone_is_stated(
     study: Path, tmp_path: Path
 ) -> None:
-    from vib.report import _pair_architecture, _run_from_folder
+    from vib.report.data import run_from_folder
+    from vib.report.steps import pair_architecture
 
     copy = tmp_path / "run"
     shutil.copytree(run_folder(study, "seed_example"), copy)
@@ -640,7 +658,7 @@ def test_step_study_of_a_run_whose_manifest_is_gone_is_stated(
     data["provenance"]["manifest"] = str(tmp_path / "gone.yaml")
     summary_file.write_text(json.dumps(data))
     with pytest.raises(ReportError, match=r"gone\.yaml.*not readable.*step study"):
-        _pair_architecture(_run_from_folder(copy))
+        pair_architecture(run_from_folder(copy))
 
 
 def test_cli_has_a_step_study_flag() -> None:
@@ -657,18 +675,18 @@ def test_cli_has_a_step_study_flag() -> None:
 
 
 def test_column_texts_share_the_decimals_of_the_largest_magnitude() -> None:
-    from vib.report import _column_texts
+    from vib.report.data import column_texts
 
     # 4 significant digits for the largest |value| (123.456 -> 1 decimal), the same for all
-    assert _column_texts([123.456, 0.04, -7.0, None, float("nan")]) == [
+    assert column_texts([123.456, 0.04, -7.0, None, float("nan")]) == [
         "123.5", "0.0", "-7.0", "", ""]
-    assert _column_texts([0.0002704, 0.0031]) == ["0.000270", "0.003100"]
-    assert _column_texts([65.2, 108.9], 3) == ["65", "109"]
-    assert _column_texts([0.99999, 0.5]) == ["1.000", "0.500"]  # 1.000 after rounding
-    assert _column_texts([0.0, None]) == ["0", ""]
-    assert _column_texts([-0.00001, 12.0]) == ["0.00", "12.00"]  # no "-0.00"
+    assert column_texts([0.0002704, 0.0031]) == ["0.000270", "0.003100"]
+    assert column_texts([65.2, 108.9], 3) == ["65", "109"]
+    assert column_texts([0.99999, 0.5]) == ["1.000", "0.500"]  # 1.000 after rounding
+    assert column_texts([0.0, None]) == ["0", ""]
+    assert column_texts([-0.00001, 12.0]) == ["0.00", "12.00"]  # no "-0.00"
     # more than nine decimals: each value with its own four significant digits
-    assert _column_texts([1.5e-12, 2.25e-13]) == ["1.5e-12", "2.25e-13"]
+    assert column_texts([1.5e-12, 2.25e-13]) == ["1.5e-12", "2.25e-13"]
 
 
 def design_row(i: int, fuel: float, **slots: str) -> dict:
@@ -680,10 +698,10 @@ def design_row(i: int, fuel: float, **slots: str) -> dict:
 
 
 def test_comparison_of_a_design_space_leads_with_the_ranking_and_shows_slots_once() -> None:
-    from vib.report import _comparison_html
+    from vib.report.html import comparison_html
 
     rows = [design_row(1, 3.0, gen="dc", ecs="bleed"), design_row(2, 1.5, gen="ac", ecs="elec")]
-    page = _comparison_html(rows)
+    page = comparison_html(rows)
     head, *body = table_after("<h2>x</h2>" + page, "<h2>x</h2>")
     # the slot columns stand for the architecture (its name is the same slot=value words)
     assert head[:7] == ["rank", "ecs", "gen", "fuel Δ [kg]", "fuel Δ [%]", "total peak [kW]",
@@ -700,10 +718,10 @@ def test_comparison_of_a_design_space_leads_with_the_ranking_and_shows_slots_onc
 
 
 def test_a_long_comparison_shows_the_top_ten_and_folds_the_whole_table() -> None:
-    from vib.report import _comparison_html
+    from vib.report.html import comparison_html
 
     rows = [design_row(i, 20.0 - i, gen=f"g{i}") for i in range(1, 16)]
-    page = _comparison_html(rows)
+    page = comparison_html(rows)
     short = table_after("<h2>x</h2>" + page, "<h2>x</h2>")
     assert short[0] == ["rank", "gen", "fuel Δ [kg]", "fuel Δ [%]", "total peak [kW]"]
     assert [r[:2] for r in short[1:]] == [[str(k), f"g{16 - k}"] for k in range(1, 11)]
@@ -713,22 +731,30 @@ def test_a_long_comparison_shows_the_top_ten_and_folds_the_whole_table() -> None
     assert len(whole) == 16 and whole[-1][:2] == ["15", "g1"]
 
 
-def test_a_probe_without_flow_says_so_instead_of_a_figure(study: Path) -> None:
-    from vib.report import _run_from_folder, _run_section
+def test_a_probe_without_flow_says_so_instead_of_a_figure(study: Path, tmp_path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
 
-    run = _run_from_folder(run_folder(study, "seed_example"))
-    signal = run.summary["probes"]["engine_shaft"]["signal"]
-    assert run.frame is not None
-    run.frame[signal] = 1e-17 * np.sin(np.arange(len(run.frame)))  # round-off, no power
+    from vib.report.build import run_section
+    from vib.report.data import run_from_folder
+
+    folder = tmp_path / "run"
+    shutil.copytree(run_folder(study, "seed_example"), folder)
+    signal = summary(study, "seed_example")["probes"]["engine_shaft"]["signal"]
+    table = pq.read_table(folder / "timeseries.parquet")
+    noise = 1e-17 * np.sin(np.arange(table.num_rows))  # round-off, no power
+    table = table.set_column(table.schema.get_field_index(signal), signal, pa.array(noise))
+    pq.write_table(table, folder / "timeseries.parquet")
+    run = run_from_folder(folder)
     run.key = "r01-x"
     drawn: list[str] = []
-    section = _run_section(run, {}, lambda sec, name, draw, alt: drawn.append(name))
+    section = run_section(run, {}, lambda sec, name, draw, alt: drawn.append(name))
     assert drawn == ["r01-x-domains.png"]  # the mission view (its panel says "no flow")
     (note,) = [b for b in section.blocks if 'class="noflow"' in b]
     assert f"engine_shaft ({signal}, mechanical): no flow; |P| ≤ 1 µW over the whole run" in note
-    from vib.report import _figure_domains
+    from vib.report.figures import figure_domains
 
-    (ax,) = _figure_domains(run, ()).axes
+    (ax,) = figure_domains(run, ()).axes
     assert [t.get_text() for t in ax.texts] == ["no flow (|P| ≤ 1 µW throughout the run)"]
     assert ax.get_ylim() == (-1.0, 1.0)  # not a 1e-17 kW axis
 
@@ -744,16 +770,185 @@ def test_contents_link_to_every_section(report: Path) -> None:
 
 def test_design_points_named_by_their_slots_get_slot_columns_and_many_runs_fold_contents(
 ) -> None:
-    from vib.report import _comparison_html, _page, _Section
+    from vib.report.html import Section, comparison_html, render_page
 
     # rows from the runs' summaries (no comparison.csv): the slots are only in the name
     rows = [{k: v for k, v in design_row(i, float(i), gen=f"g{i}", ecs="bleed").items()
              if not k.startswith("slot:")} for i in (2, 1)]
-    head, *body = table_after("<h2>x</h2>" + _comparison_html(rows), "<h2>x</h2>")
+    head, *body = table_after("<h2>x</h2>" + comparison_html(rows), "<h2>x</h2>")
     assert head[:4] == ["rank", "ecs", "gen", "fuel Δ [kg]"]
     assert [r[:3] for r in body] == [["1", "bleed", "g1"], ["2", "bleed", "g2"]]
-    sections = [_Section("Comparison", 2), *(_Section(f"Run r{i}", 2) for i in range(9))]
-    page = _page(Path("."), "study", [], sections)
+    sections = [Section("Comparison", 2), *(Section(f"Run r{i}", 2) for i in range(9))]
+    page = render_page(Path("."), "study", [], sections)
     nav = page[page.index("<nav"):page.index("</nav>")]
     assert nav.index('href="#sec-comparison"') < nav.index("<details><summary>9 runs</summary>")
     assert nav.count("<li>") == 1 + 1 + 9 and 'href="#sec-run-r8"' in nav
+
+
+# --- vib plot-profile ---------------------------------------------------------------------
+
+
+def test_plot_profile_cli_writes_next_to_the_profile_and_refuses_to_overwrite(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from vib.cli import main
+
+    profiles = tmp_path / "profiles"
+    profiles.mkdir()
+    for name in ("seed_example.csv", "seed_example.yaml"):
+        shutil.copy(ROOT / "profiles" / name, profiles / name)
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)  # the working directory gets nothing
+    png = profiles / "seed_example.png"
+    assert main(["plot-profile", str(profiles / "seed_example.yaml")]) == 0
+    assert capsys.readouterr().out == f"{png}\n"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert list(elsewhere.iterdir()) == []
+    before = png.read_bytes()
+    # again: refused, in the command line's words, and the file is kept
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"),
+                 "--channel", "spool_speed"]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"vib plot-profile: error: {png}: exists; use --force to replace it, or --out "
+                   "to write elsewhere\n")
+    assert "overwrite=True" not in err
+    assert png.read_bytes() == before
+    # --force replaces it (one channel: another figure)
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--channel", "spool_speed",
+                 "--force"]) == 0
+    assert png.read_bytes() != before
+    # --out: a file, or a folder to write <name>.png into
+    capsys.readouterr()
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--out", str(elsewhere)]) == 0
+    assert capsys.readouterr().out == f"{elsewhere / 'seed_example.png'}\n"
+    assert main(["plot-profile", str(profiles / "seed_example.yaml"), "--out",
+                 str(elsewhere / "seed_example.png")]) == 2
+    assert "use --force" in capsys.readouterr().err
+
+
+# --- profile plots: busy groups as bands, and a zoom on their busiest window --------------
+
+
+def test_a_channel_is_busy_when_it_spans_its_range_within_a_pixel_column() -> None:
+    from vib.report.profile_plot import BAND_COLUMNS, busy_at_scale
+
+    t = np.arange(57_001) * 0.1  # a 95 min mission at 10 Hz: 57 samples per pixel column
+    # a 1 Hz oscillation covers its whole range inside every 5.7 s column
+    assert busy_at_scale(np.sin(2 * np.pi * t))
+    # a climb (a ramp) and steps move by 1/1000 of their range per column at most
+    assert not busy_at_scale(t / t[-1])
+    assert not busy_at_scale(np.floor(t / 600.0))
+    # too few samples to fill the columns: drawn as a line
+    assert not busy_at_scale(np.sin(2 * np.pi * t[: 3 * BAND_COLUMNS]))
+
+
+def test_column_range_is_each_columns_minimum_and_maximum() -> None:
+    from vib.report.profile_plot import column_range
+
+    t = np.arange(6.0)
+    v = np.array([1.0, -2.0, 3.0, 0.5, 4.0, -1.0])
+    edges, low, high = column_range(t, v, 3)  # columns [1, -2], [3, 0.5], [4, -1]
+    np.testing.assert_array_equal(edges, [0.0, 2.0, 4.0, 5.0])
+    np.testing.assert_array_equal(low, [-2.0, 0.5, -1.0, -1.0])
+    np.testing.assert_array_equal(high, [1.0, 3.0, 4.0, 4.0])
+
+
+def test_the_busiest_window_is_where_the_series_change_most() -> None:
+    from vib.report.profile_plot import busiest_window
+
+    rng = np.random.default_rng(7)
+    t = np.arange(57_001) * 0.1
+    quiet = 0.1 * rng.normal(size=t.size)
+    burst = quiet.copy()
+    inside = (t >= 3000.0) & (t < 3060.0)
+    burst[inside] *= 10.0  # 100x the squared changes for 60 s
+    window = busiest_window(t, [quiet, burst])
+    assert window is not None
+    start, end = window
+    assert end - start == 60.0
+    # the window holds the burst: its start within one sample of the burst's
+    assert abs(start - 3000.0) <= 0.1 + 1e-9
+    # a profile shorter than three windows gets no zoom
+    assert busiest_window(t[:1500], [burst[:1500]]) is None
+
+
+# --- large studies: per-run figures for the runs a reader needs; extra sections ------------
+
+
+def test_a_large_study_draws_figures_for_the_best_the_worst_and_the_baseline(study: Path) -> None:
+    from vib.report.build import figure_runs
+    from vib.report.data import Run, RunData
+
+    data = RunData(run_folder(study, "seed_example") / "timeseries.parquet")
+    fuels = [3.0, 1.0, 5.0, 2.0, 9.0, 4.0, 0.5, 7.0, 6.0]  # best: #7 (0.5 kg), worst: #5 (9 kg)
+    runs = [Run("", f"arch {i}", f"arch{i}", "p", Path(f"run{i}"), "ok", data=data,
+                summary={"fuel": {"delta_kg": f}, "total": {"peak_W": 1.0}})
+            for i, f in enumerate(fuels, 1)]
+    runs.append(Run("", "broken", "broken", "p", Path("run10"), "failed"))
+    names = [r.label for r in figure_runs(runs, None, Path("."))]
+    assert names == ["arch 1", "arch 5", "arch 7"]  # baseline (the first run), worst, best
+    # --runs adds runs (by folder name, label or architecture), in the study's order
+    named = figure_runs(runs, ["run3", "arch 8"], Path("."))
+    assert [r.label for r in named] == ["arch 1", "arch 3", "arch 5", "arch 7", "arch 8"]
+    assert figure_runs(runs, ["all"], Path(".")) == runs[:9]
+    with pytest.raises(ReportError, match=r"--runs 'nope': no run of \. has this folder name"):
+        figure_runs(runs, ["nope"], Path("."))
+    with pytest.raises(ReportError, match=r"--runs: run run10 has no results \(status failed\)"):
+        figure_runs(runs, ["broken"], Path("."))
+    # a small study: every run with its figures
+    assert figure_runs(runs[:6], None, Path(".")) == runs[:6]
+
+
+def test_cli_runs_option_takes_comma_separated_names() -> None:
+    from vib.report import add_report_parser
+
+    parser = argparse.ArgumentParser()
+    add_report_parser(parser.add_subparsers())
+    args = parser.parse_args(["report", "x", "--runs", "a,b", "--runs", "c"])
+    assert args.runs == [["a", "b"], ["c"]]
+    with pytest.raises(SystemExit):
+        parser.parse_args(["report", "x", "--runs", ","])
+
+
+def test_extra_sections_join_the_page_through_the_hook(
+    study: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+    import types
+
+    from vib.report import write_report
+
+    source = tmp_path / "study"
+    shutil.copytree(study, source)
+    (source / "optimization.json").write_text("{}")
+    (source / "uncertainty.json").write_text("{}")
+    calls: list[tuple[Path, Path]] = []
+
+    def html_section(out_dir: Path, fig_dir: Path) -> str:
+        calls.append((out_dir, fig_dir))
+        (fig_dir / "optimization_front.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+        return '<p>front</p><img src="optimization_front.png" alt="front">'
+
+    module = types.ModuleType("vib.optimize_report")
+    module.html_section = html_section  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "vib.optimize_report", module)
+    # vib.uncertainty_report is not installed here: its section says so, the page is written
+    monkeypatch.setitem(sys.modules, "vib.uncertainty_report", None)
+    out = tmp_path / "report"
+    page = write_report(source, out)
+    assert calls == [(source, out)]
+    text = page.read_text(encoding="utf-8")
+    sections = re.findall(r'<section id="([^"]+)">\n<h2>([^<]+)</h2>', text)
+    titles = [t for _, t in sections]
+    # after the cross-run sections, before the runs; each with its anchor in the contents
+    assert titles.index("Optimization") == titles.index("Loop statistics") + 1
+    assert titles.index("Uncertainty and sensitivity") == titles.index("Optimization") + 1
+    assert titles[titles.index("Uncertainty and sensitivity") + 1].startswith("Run ")
+    links = parse(page)
+    assert "#sec-optimization" in links.anchors and "#sec-uncertainty-and-sensitivity" in links.anchors
+    assert "<p>front</p>" in text
+    assert "vib.uncertainty_report is not available" in text
+    # the section's own figure is kept when the report is replaced
+    write_report(source, out, force=True)
+    assert (out / "optimization_front.png").is_file()
