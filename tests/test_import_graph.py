@@ -15,6 +15,7 @@ VIB = Path(__file__).resolve().parents[1] / "vib"
 
 STAGE = {
     "errors": 0, "_forkserver_preload": 0, "fileio": 0,
+    "_kernel": 0, "_kernel.build": 0,  # the kernel's build (standard library only; also run by pip)
     "contract": 0.5,  # the results contract (pydantic models only), read and written by record
     "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1, "check_cli": 1,
     "manifest": 2, "profile": 2,
@@ -31,6 +32,8 @@ STAGE = {
     "isolation": 13,
     "cluster": 13.5,  # Dask runs: isolation on workers, used by study
     "study": 14, "check": 14,
+    "uncertainty": 14.5,  # sampled studies and Sobol indices, over study
+    "uncertainty_report": 14.6,  # its report section (imported by report.build by name)
     "testing": 15,
     # the report package, along its seams (vib/report/*.py; "report" is its __init__)
     "report.data": 15.1, "report.figures": 15.2, "report.profile_plot": 15.3,
