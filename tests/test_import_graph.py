@@ -16,6 +16,8 @@ VIB = Path(__file__).resolve().parents[1] / "vib"
 STAGE = {
     "errors": 0, "_forkserver_preload": 0, "fileio": 0,
     "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1,
+    "profile_curves": 1.5, "profile_sidecar": 1.5,  # profile stage: treatments; sidecar schema
+    "profile_read": 1.6,  # profile stage: locating and reading the files (uses the sidecar)
     "manifest": 2, "profile": 2,
     "fmu": 3,
     "roles": 4, "model_exchange": 4,

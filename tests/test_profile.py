@@ -756,15 +756,15 @@ def _outcome(path: Path) -> object:
 def test_csv_streaming_is_independent_of_the_chunk_sizes(
     name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import vib.profile
+    import vib.profile_read
 
     path = tmp_path / "s.csv"
     path.write_bytes(STREAM_CASES[name])
     whole = _outcome(path)
     for stream_bytes, rows in ((1, 1), (2, 3), (7, 2), (64, 5)):
         # 1- and 2-byte reads split every multi-byte character and CRLF across reads
-        monkeypatch.setattr(vib.profile, "_STREAM_BYTES", stream_bytes)
-        monkeypatch.setattr(vib.profile, "_CSV_CHUNK_ROWS", rows)
+        monkeypatch.setattr(vib.profile_read, "_STREAM_BYTES", stream_bytes)
+        monkeypatch.setattr(vib.profile_read, "_CSV_CHUNK_ROWS", rows)
         assert _outcome(path) == whole
 
 
@@ -798,18 +798,18 @@ def test_csv_is_read_without_copies_of_its_text(tmp_path: Path, monkeypatch: pyt
     # columns, the masks, one read (64 kB) and one chunk of 2000 records (measured 6.6 MB).
     import tracemalloc
 
-    import vib.profile
+    import vib.profile_read
 
     n = 200_000
     t = np.arange(n, dtype=float) * 0.01
     path = write_csv(tmp_path / "big.csv", {"time": t, "a": np.sin(t) + 1 / 3, "b": np.cos(t) + 1 / 7})
     size = path.stat().st_size
-    monkeypatch.setattr(vib.profile, "_CSV_CHUNK_ROWS", 2_000)
-    monkeypatch.setattr(vib.profile, "_STREAM_BYTES", 1 << 16)
+    monkeypatch.setattr(vib.profile_read, "_CSV_CHUNK_ROWS", 2_000)
+    monkeypatch.setattr(vib.profile_read, "_STREAM_BYTES", 1 << 16)
     tracemalloc.start()
     try:
-        scan = vib.profile._scan_csv(path)
-        table = vib.profile._read_csv(path, scan)
+        scan = vib.profile_read.scan_csv(path)
+        table = vib.profile_read.read_csv(path, scan)
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()

@@ -148,8 +148,9 @@ def profile_inputs(
         else:
             out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
             done[key] = j
-    result: FloatArray = out * a + b
-    return result
+    out *= a  # in place: the same operations as out * a + b, no second array
+    out += b
+    return out
 
 
 
