@@ -135,7 +135,7 @@ def _classify_text(text: str) -> str:
 
 # Bytes per read when streaming a data file (hash, UTF-8 check, line scan) and records per
 # pandas chunk: memory for a CSV is the float64 columns plus one chunk, not copies of the text.
-_STREAM_BYTES = 1 << 24
+_STREAM_BYTES = 1 << 22
 _CSV_CHUNK_ROWS = 1 << 20
 
 
