@@ -22,6 +22,18 @@ Usage::
     python bench/mission.py --manifest architectures/conventional.yaml --long-haul
     python bench/mission.py --smoke                      # the first 60 s only (CI)
     python bench/mission.py --csv-hours 1                # load a 1 h, 1 ms CSV profile: peak RSS
+    python bench/mission.py --memory --hours 10 --dt 1e-3  # a 10 h, 1 ms mission: peak RSS
+    python bench/mission.py --memory --smoke             # the same for 36 s (CI)
+
+``--memory`` generates a profile of ``--hours`` at ``--dt`` (Parquet, or CSV with
+``--format csv``) with the channels of ``architectures/seed_example.yaml`` (time, aileron
+angle and hinge moment, spool speed, base fuel flow: 5 float64 columns), once with the three
+continuous channels ``interpolate`` (noise-free) and once with angle and moment ``smooth``
+(GCV, sensor noise) and the spool speed ``interpolate``; each case loads the profile and runs
+the seed example over it at ``--dt`` (native engine, every 1000th point recorded) in a child
+process. Reported: the raw size (rows x 5 x 8 bytes), the child's peak RSS
+(``resource.getrusage(RUSAGE_SELF).ru_maxrss``, or ``VmHWM``, which unlike ``ru_maxrss``
+does not start from the parent's peak after ``exec``), their ratio, and the RSS before loading.
 """
 
 from __future__ import annotations
@@ -158,6 +170,126 @@ def show_csv(r: dict[str, object]) -> None:
           f"(before loading {r['rss_before_mb']:.0f} MB)", flush=True)
 
 
+SEED_MANIFEST = REPO / "architectures" / "seed_example.yaml"
+MEMORY_TREATMENTS = {
+    "interpolate": {"aileron_angle": "interpolate", "aileron_moment": "interpolate"},
+    "smooth": {"aileron_angle": "smooth", "aileron_moment": "smooth"},
+}
+
+
+def write_mission_profile(folder: Path, hours: float, dt: float, treatment: str, fmt: str) -> Path:
+    """The seed example's four channels over ``hours`` at ``dt``, written chunk by chunk.
+
+    Angle [deg]: 3 sin(2 pi 0.2 t) + 1.5 sin(2 pi 0.05 t + 1); hinge moment [N.m]: -108.1 N.m
+    per degree (docs/data.md §1.1); spool speed [rpm]: 93 % of 14460 +- 200; base fuel flow
+    0.3425 kg/s. For ``smooth`` the angle and moment carry sensor noise (sigma 0.05 deg, 5 N.m).
+    """
+    import numpy as np
+
+    n = round(hours * 3600 / dt) + 1
+    noisy = treatment == "smooth"
+    chunk = 1 << 20
+    names = ["time", "aileron_angle", "aileron_moment", "spool_speed", "fuel_flow_base"]
+
+    def block(k0: int) -> dict[str, object]:
+        t = np.arange(k0, min(n, k0 + chunk), dtype=np.float64) * dt
+        angle = 3.0 * np.sin(2 * np.pi * 0.2 * t) + 1.5 * np.sin(2 * np.pi * 0.05 * t + 1.0)
+        moment = -108.1 * angle
+        if noisy:
+            rng = np.random.default_rng(20020603 + k0)
+            angle = angle + 0.05 * rng.standard_normal(t.size)
+            moment = moment + 5.0 * rng.standard_normal(t.size)
+        spool = 0.93 * 14460.0 + 200.0 * np.sin(2 * np.pi * t / 600.0)
+        return dict(zip(names, [t, angle, moment, spool, np.full(t.size, 0.3425)], strict=True))
+
+    if fmt == "parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        path = folder / "mission.parquet"
+        schema = pa.schema([(name, pa.float64()) for name in names])
+        with pq.ParquetWriter(path, schema) as writer:
+            for k0 in range(0, n, chunk):
+                writer.write_table(pa.table(block(k0), schema=schema))
+    else:
+        path = folder / "mission.csv"
+        with path.open("w") as f:
+            f.write(",".join(names) + "\n")
+            for k0 in range(0, n, chunk):
+                np.savetxt(f, np.column_stack(list(block(k0).values())), fmt="%.17g", delimiter=",")
+    chans = MEMORY_TREATMENTS[treatment]
+    (folder / "mission.yaml").write_text(
+        f"data: {path.name}\nchannels:\n"
+        f"  aileron_angle: {{unit: deg, treatment: {chans['aileron_angle']}}}\n"
+        f"  aileron_moment: {{unit: N.m, treatment: {chans['aileron_moment']}}}\n"
+        "  spool_speed: {unit: rpm, treatment: interpolate}\n"
+        "  fuel_flow_base: {unit: kg/s, treatment: hold}\n"
+    )
+    return folder / "mission.yaml"
+
+
+def memory_case(sidecar: str, dt: float, decimation: int) -> dict[str, object]:
+    """Load the profile and run the seed example over it (the child); peak RSS by getrusage."""
+    from vib.engine import make_grid, simulate_wired
+    from vib.graph import wire
+    from vib.manifest import load_architecture
+    from vib.profile import load_profile
+    from vib.simulation import load_components
+
+    def rss_mb() -> float:
+        # the peak RSS of this process, in kB on Linux; after fork + exec ru_maxrss starts from
+        # the parent's peak (the generator of the profile), VmHWM afresh: take VmHWM if
+        # /proc has it
+        return min(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, _vm_hwm_kb()) / 1e3
+
+    rss_start = rss_mb()
+    t0 = time.perf_counter()
+    prof = load_profile(sidecar)
+    load_s = time.perf_counter() - t0
+    rss_load = rss_mb()
+    arch = load_architecture(SEED_MANIFEST)
+    wired = wire(arch, load_components(arch), prof)
+    grid = make_grid(wired, prof, step=dt, start=prof.start, stop=prof.stop)
+    t0 = time.perf_counter()
+    result = simulate_wired(wired, prof, grid, engine="native", decimation=decimation)
+    run_s = time.perf_counter() - t0
+    rows = prof.sample_times.size
+    raw = rows * (1 + len(prof.channels)) * 8
+    return {"rows": rows, "raw_mb": raw / 1e6, "file_mb": Path(str(prof.path)).stat().st_size / 1e6,
+            "load_s": load_s, "run_s": run_s, "points": grid.n_steps + 1, "recorded": len(result.time),
+            "rss_start_mb": rss_start, "rss_after_load_mb": rss_load, "peak_rss_mb": rss_mb(),
+            "smoothing": {n: c.smoothing for n, c in prof.channels.items() if c.smoothing}}
+
+
+def show_memory(label: str, r: dict[str, object]) -> None:
+    if "error" in r:
+        print(f"  {label}: failed: {r['error']}")
+        return
+    raw, peak = float(r["raw_mb"]), float(r["peak_rss_mb"])  # type: ignore[arg-type]
+    print(f"  {label:11s} {r['rows']} rows: raw {raw:.0f} MB, file {r['file_mb']:.0f} MB; load {r['load_s']:.1f} s, "
+          f"run {r['points']} points in {r['run_s']:.1f} s; RSS at start {r['rss_start_mb']:.0f} MB, "
+          f"after load {r['rss_after_load_mb']:.0f} MB, peak {peak:.0f} MB = {peak / raw:.2f} x raw "
+          f"({(peak - float(r['rss_start_mb'])) / raw:.2f} x above the start)", flush=True)  # type: ignore[arg-type]
+    for name, how in dict(r["smoothing"]).items():  # type: ignore[call-overload]
+        print(f"      {name}: {how}")
+
+
+def run_memory(hours: float, dt: float, fmt: str, treatments: Sequence[str]) -> None:
+    print(f"memory: a {hours:g} h profile at {dt:g} s ({fmt}), loaded and run in a child process "
+          "(native engine, every 1000th point recorded)")
+    for treatment in treatments:
+        with tempfile.TemporaryDirectory(prefix="vib-memory-") as tmp:
+            sidecar = write_mission_profile(Path(tmp), hours, dt, treatment, fmt)
+            env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+            out = subprocess.run([sys.executable, __file__, "--memory-child", str(sidecar), repr(dt), "1000"],
+                                 check=False, capture_output=True, text=True, env=env)
+            if out.returncode != 0:
+                r: dict[str, object] = {"error": " | ".join((out.stderr or out.stdout).strip().splitlines()[-3:])}
+            else:
+                r = json.loads(out.stdout.strip().splitlines()[-1])
+            show_memory(treatment, r)
+
+
 def show(r: dict[str, object]) -> None:
     if "error" in r:
         print(f"  failed: {r['error']}")
@@ -183,9 +315,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--smoke", action="store_true", help="first 60 s, native engine (CI)")
     ap.add_argument("--csv-hours", type=float, help="load a CSV profile of this many hours at --csv-step")
     ap.add_argument("--csv-step", type=float, default=1e-3)
+    ap.add_argument("--memory", action="store_true", help="peak RSS of a generated --hours/--dt mission")
+    ap.add_argument("--hours", type=float, default=1.0, help="--memory: profile length [h] (default 1)")
+    ap.add_argument("--dt", type=float, default=1e-3, help="--memory: sample and step time [s] (default 1 ms)")
+    ap.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="--memory: data file format")
+    ap.add_argument("--treatment", nargs="+", choices=tuple(MEMORY_TREATMENTS), default=list(MEMORY_TREATMENTS))
+    ap.add_argument("--memory-child", nargs=3, help=argparse.SUPPRESS)
     ap.add_argument("--child", nargs=6, help=argparse.SUPPRESS)
     ap.add_argument("--csv-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.memory_child:
+        sidecar, dt, decimation = args.memory_child
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+        print(json.dumps(memory_case(sidecar, float(dt), int(decimation))))
+        return 0
+    if args.memory:
+        hours = 0.01 if args.smoke else args.hours
+        run_memory(hours, args.dt, args.format, args.treatment)
+        return 0
     if args.csv_child:
         print(json.dumps(csv_load_case(args.csv_child)))
         return 0

@@ -18,6 +18,7 @@ STAGE = {
     "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1,
     "profile_curves": 1.5, "profile_sidecar": 1.5,  # profile stage: treatments; sidecar schema
     "profile_read": 1.6,  # profile stage: locating and reading the files (uses the sidecar)
+    "profile_cache": 1.6,  # profile stage: cached fits (uses the treatments)
     "manifest": 2, "profile": 2,
     "fmu": 3,
     "roles": 4, "model_exchange": 4,

@@ -51,6 +51,7 @@ import numpy.typing as npt
 
 from vib import yamlio
 from vib.errors import ProfileError, UnitError
+from vib.profile_cache import cache_key, load_fit, store_fit
 from vib.profile_curves import Curve, CurveSpec, fit_curve, is_uniform, lowpass_min_samples
 from vib.profile_read import (
     Table,
@@ -419,10 +420,13 @@ def _assemble(
 
     channels: dict[str, Channel] = {}
     curves: dict[str, Curve] = {}
+    data_sha256 = data_digest.hexdigest()
     for name in table.names:
         if name == "time":
             continue
-        channels[name], curves[name] = _channel(name, sidecar, times, table.columns[columns[name]])
+        channels[name], curves[name] = _channel(
+            name, sidecar, times, table.columns[columns[name]], data_sha256
+        )
     digest = data_digest.copy()  # SHA-256 of the data file's bytes, then the sidecar's
     digest.update(sidecar.raw)
     data_path = table.path
@@ -617,8 +621,10 @@ def _phases(sidecar: Sidecar, start: float, stop: float, problems: list[ProfileE
     return phases
 
 
-def _channel(name: str, sidecar: Sidecar, times: FloatArray, values: FloatArray) -> tuple[Channel, Curve]:
-    """Convert one column to SI in place and fit its treatment."""
+def _channel(
+    name: str, sidecar: Sidecar, times: FloatArray, values: FloatArray, data_sha256: str
+) -> tuple[Channel, Curve]:
+    """Convert one column to SI in place and fit its treatment (or take the cached fit)."""
     chan = sidecar.spec.channels[name]
     unit = sidecar.units[name]
     # in place (the table's columns were allocated for this load): no second copy of the
@@ -627,7 +633,12 @@ def _channel(name: str, sidecar: Sidecar, times: FloatArray, values: FloatArray)
     values += unit.offset
     values.setflags(write=False)
     spec = CurveSpec(chan.treatment, chan.degree, chan.method, chan.lam, chan.cutoff, chan.order)
-    fit = fit_curve(spec, times, values)
+    time_unit = (sidecar.time_unit.factor, sidecar.time_unit.offset)
+    key = cache_key(data_sha256, name, spec, (unit.factor, unit.offset), time_unit)
+    fit = load_fit(key, spec, times, values)
+    if fit is None:
+        fit = fit_curve(spec, times, values)
+        store_fit(key, spec, fit)
     channel = Channel(
         name=name,
         unit=chan.unit,

@@ -376,27 +376,36 @@ def read_parquet(path: Path) -> Table:
     import pyarrow.parquet as pq
 
     try:
-        source = pq.ParquetFile(path)
-        schema = source.schema_arrow
-        n = source.metadata.num_rows
-        names = tuple(schema.names)
-        types = [schema.field(i).type for i in range(len(names))]
-        columns = [np.empty(n, dtype=np.float64) for _ in names]
-        bad: list[list[npt.NDArray[np.int64]]] = [[] for _ in names]
-        k = 0
-        for batch in source.iter_batches(batch_size=_PARQUET_BATCH_ROWS, use_threads=False):
-            m = batch.num_rows
-            for i, typ in enumerate(types):
-                col = batch.column(i)
-                if pa.types.is_integer(typ) or pa.types.is_floating(typ) or pa.types.is_boolean(typ):
-                    filled = pc.fill_null(pc.cast(col, pa.float64()), float("nan"))
-                    values = np.asarray(filled.to_numpy(zero_copy_only=False), dtype=np.float64)
-                elif pa.types.is_string(typ) or pa.types.is_large_string(typ):
-                    values = np.array([_to_float(t) for t in col.to_pylist()], dtype=np.float64)
-                else:
-                    values = np.full(m, np.nan)
-                _store(values, columns[i], bad[i], k)
-            k += m
+        # no pre-buffering, the pool's freed pages returned after every batch: the peak is
+        # the columns plus one row group's decoding, not the file's size again
+        source = pq.ParquetFile(path, pre_buffer=False)
+        try:
+            schema = source.schema_arrow
+            n = source.metadata.num_rows
+            group_rows = [source.metadata.row_group(g).num_rows for g in range(source.num_row_groups)]
+            names = tuple(schema.names)
+            types = [schema.field(i).type for i in range(len(names))]
+            columns = [np.empty(n, dtype=np.float64) for _ in names]
+            bad: list[list[npt.NDArray[np.int64]]] = [[] for _ in names]
+            k = 0
+            for batch in source.iter_batches(batch_size=_PARQUET_BATCH_ROWS, use_threads=False):
+                m = batch.num_rows
+                for i, typ in enumerate(types):
+                    col = batch.column(i)
+                    if pa.types.is_integer(typ) or pa.types.is_floating(typ) or pa.types.is_boolean(typ):
+                        filled = pc.fill_null(pc.cast(col, pa.float64()), float("nan"))
+                        values = np.asarray(filled.to_numpy(zero_copy_only=False), dtype=np.float64)
+                    elif pa.types.is_string(typ) or pa.types.is_large_string(typ):
+                        values = np.array([_to_float(t) for t in col.to_pylist()], dtype=np.float64)
+                    else:
+                        values = np.full(m, np.nan)
+                    _store(values, columns[i], bad[i], k)
+                    del col, values
+                del batch
+                pa.default_memory_pool().release_unused()
+                k += m
+        finally:
+            source.close()
     except (OSError, pa.ArrowException) as e:
         msg = f"cannot read Parquet file: {e}"
         raise ProfileError(msg, path=path) from e
@@ -406,10 +415,11 @@ def read_parquet(path: Path) -> Table:
 
     def describe(record: int, col: int) -> str:
         group, first = 0, 0  # the row group holding the record, read again for the message
-        while first + source.metadata.row_group(group).num_rows <= record:
-            first += source.metadata.row_group(group).num_rows
+        while first + group_rows[group] <= record:
+            first += group_rows[group]
             group += 1
-        value = source.read_row_group(group).column(col)[record - first].as_py()
+        with pq.ParquetFile(path) as again:
+            value = again.read_row_group(group, columns=None).column(col)[record - first].as_py()
         if value is None:
             return "missing value (null)"
         if isinstance(value, str):
