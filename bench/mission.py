@@ -280,7 +280,9 @@ def run_memory(hours: float, dt: float, fmt: str, treatments: Sequence[str]) -> 
     for treatment in treatments:
         with tempfile.TemporaryDirectory(prefix="vib-memory-") as tmp:
             sidecar = write_mission_profile(Path(tmp), hours, dt, treatment, fmt)
-            env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+            # a cold load: the fits' cache in the temporary folder, empty (written by the load)
+            env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1",
+                       VIB_PROFILE_CACHE=str(Path(tmp) / "cache"))
             out = subprocess.run([sys.executable, __file__, "--memory-child", str(sidecar), repr(dt), "1000"],
                                  check=False, capture_output=True, text=True, env=env)
             if out.returncode != 0:

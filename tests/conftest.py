@@ -9,6 +9,14 @@ from conformance_fmus import ConformanceFMUs
 from fmu_harness import LazyFMUs
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _profile_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Profile fits are cached in a session temp dir, not the user's cache (vib.profile_cache)."""
+    import os
+
+    os.environ["VIB_PROFILE_CACHE"] = str(tmp_path_factory.mktemp("profile_cache"))
+
+
 @pytest.fixture(scope="session")
 def built_fmus(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, int], Path]:
     """Reference FMUs built from ``fmus/`` into a session temp dir: ``{(name, 2 | 3): path}``.

@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from vib import __version__
+from vib import __version__, profile_curves
 from vib.fileio import atomic_write
 from vib.profile_curves import Curve, CurveSpec, FitResult
 
@@ -69,6 +69,10 @@ def cache_key(data_sha256: str, channel: str, spec: CurveSpec, unit: tuple[float
         "unit": [repr(v) for v in unit],  # factor, offset to SI
         "time_unit": [repr(v) for v in time_unit],
         "versions": [__version__, np.__version__, scipy.__version__],
+        # the fitting's sizes: which path a series takes and how it is windowed
+        "windows": [profile_curves.WHOLE_SERIES_MAX, profile_curves.WINDOW_CORE,
+                    profile_curves.GCV_WINDOW, profile_curves.GCV_WINDOWS,
+                    sorted(profile_curves.INTERP_OVERLAP.items())],
     }
     return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()
 
@@ -86,12 +90,15 @@ def load_fit(key: str, spec: CurveSpec, times: Any, values: Any) -> FitResult | 
     try:
         with np.load(path, allow_pickle=False) as entry:
             meta = json.loads(str(entry["meta"]))
-            coefs = np.array(entry["coefs"], dtype=np.float64)
-            knots = np.array(entry["knots"], dtype=np.float64) if "knots" in entry.files else None
+            coefs = entry["coefs"]  # a new array read from the file, no further copy
+            knots = entry["knots"] if "knots" in entry.files else None
     except FileNotFoundError:
         return None
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, json.JSONDecodeError) as e:
         _log.debug("profile cache entry %s unreadable (%s); fitting again", path, e)
+        return None
+    if not _vector(coefs) or (knots is not None and not _vector(knots)):
+        _log.debug("profile cache entry %s is not float64 vectors; fitting again", path)
         return None
     coefs.setflags(write=False)
     if knots is not None:
@@ -106,6 +113,10 @@ def load_fit(key: str, spec: CurveSpec, times: Any, values: Any) -> FitResult | 
                       int(meta["pad"]), int(meta["first"]), int(meta["last"]))  # fmt: skip
     _log.debug("profile cache hit %s", path)
     return FitResult(curve, int(meta["continuity"]), meta["residual_rms"], meta["residual_max"], meta["summary"])
+
+
+def _vector(array: Any) -> bool:
+    return isinstance(array, np.ndarray) and array.dtype == np.float64 and array.ndim == 1
 
 
 def store_fit(key: str, spec: CurveSpec, fit: FitResult) -> None:

@@ -310,9 +310,10 @@ def gcv_lambda(times: FloatArray, values: FloatArray) -> float:
         h = float(np.mean(np.diff(times)))
         return _gcv_choose([_gcv_terms(times, values)], h)
     h = (float(times[-1]) - float(times[0])) / (n - 1)
-    count = min(GCV_WINDOWS, -(-n // GCV_WINDOW))
-    starts = [round(i * (n - GCV_WINDOW) / (count - 1)) for i in range(count)]
-    terms = [_gcv_terms(times[a : a + GCV_WINDOW], values[a : a + GCV_WINDOW]) for a in starts]
+    window = min(GCV_WINDOW, n)
+    count = min(GCV_WINDOWS, -(-n // window))
+    starts = [0] if count == 1 else [round(i * (n - window) / (count - 1)) for i in range(count)]
+    terms = [_gcv_terms(times[a : a + window], values[a : a + window]) for a in starts]
     return _gcv_choose(terms, h)
 
 
