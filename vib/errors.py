@@ -83,7 +83,12 @@ class WiringError(VibError, ValueError):
 
 
 class ProfileError(VibError, ValueError):
-    """A flight profile file or its sidecar is invalid."""
+    """A flight profile file or its sidecar is invalid; ``problems`` lists every problem.
+
+    One problem: ``ProfileError(message, path=, row=, column=)``, whose ``problems`` is that one
+    :class:`Problem` (``str()`` of either gives ``path: row N: column 'x': message``). Several,
+    collected in one stage: :meth:`from_problems`.
+    """
 
     def __init__(
         self,
@@ -92,19 +97,29 @@ class ProfileError(VibError, ValueError):
         path: str | Path | None = None,
         row: int | None = None,
         column: str | None = None,
+        problems: Sequence[Problem] = (),
     ) -> None:
         self.path = None if path is None else str(path)
         self.row = row
         self.column = column
         where = []
-        if self.path is not None:
-            where.append(self.path)
         if row is not None:
             where.append(f"row {row}")
         if column is not None:
             where.append(f"column '{column}'")
-        prefix = ": ".join(where)
+        self.problems = tuple(problems) or (
+            Problem(message, path=self.path, loc=": ".join(where) or None),
+        )
+        prefix = ": ".join([self.path, *where] if self.path is not None else where)
         super().__init__(f"{prefix}: {message}" if prefix else message)
+
+    @classmethod
+    def from_problems(cls, errors: Sequence[ProfileError]) -> ProfileError:
+        """One error listing the problems of ``errors`` (itself if there is one)."""
+        if len(errors) == 1:
+            return errors[0]
+        problems = [p for e in errors for p in e.problems]
+        return cls(_join(problems), problems=problems)
 
 
 class UnitError(VibError, ValueError):

@@ -140,12 +140,8 @@ class Sidecar:
 
 
 def raise_all(problems: Sequence[ProfileError]) -> NoReturn:
-    if len(problems) == 1:
-        raise problems[0]
-    body = "\n".join(f"  {p}" for p in problems)
-    err = ProfileError(f"{len(problems)} problems:\n{body}")
-    err.problems = tuple(problems)  # type: ignore[attr-defined]
-    raise err
+    """Raise the problems of a stage at once (:meth:`ProfileError.from_problems`)."""
+    raise ProfileError.from_problems(problems)
 
 
 def file_line(path: Path, line: int | None) -> str:
