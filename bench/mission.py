@@ -20,7 +20,7 @@ Usage::
     python bench/mission.py                              # both architectures, native engine
     python bench/mission.py --engine python native       # both engines side by side
     python bench/mission.py --manifest architectures/conventional.yaml --long-haul
-    python bench/mission.py --smoke                      # the first 60 s only (CI)
+    python bench/mission.py --smoke                      # the first 60 s only, and --memory at 36 s (CI)
     python bench/mission.py --csv-hours 1                # load a 1 h, 1 ms CSV profile: peak RSS
     python bench/mission.py --memory --hours 10 --dt 1e-3  # a 10 h, 1 ms mission: peak RSS
     python bench/mission.py --memory --smoke             # the same for 36 s (CI)
@@ -274,7 +274,9 @@ def show_memory(label: str, r: dict[str, object]) -> None:
         print(f"      {name}: {how}")
 
 
-def run_memory(hours: float, dt: float, fmt: str, treatments: Sequence[str]) -> None:
+def run_memory(hours: float, dt: float, fmt: str, treatments: Sequence[str]) -> bool:
+    """Run the memory cases; False if one of them failed."""
+    ok = True
     print(f"memory: a {hours:g} h profile at {dt:g} s ({fmt}), loaded and run in a child process "
           "(native engine, every 1000th point recorded)")
     for treatment in treatments:
@@ -290,6 +292,8 @@ def run_memory(hours: float, dt: float, fmt: str, treatments: Sequence[str]) -> 
             else:
                 r = json.loads(out.stdout.strip().splitlines()[-1])
             show_memory(treatment, r)
+            ok = ok and "error" not in r
+    return ok
 
 
 def show(r: dict[str, object]) -> None:
@@ -333,8 +337,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.memory:
         hours = 0.01 if args.smoke else args.hours
-        run_memory(hours, args.dt, args.format, args.treatment)
-        return 0
+        return 0 if run_memory(hours, args.dt, args.format, args.treatment) else 1
     if args.csv_child:
         print(json.dumps(csv_load_case(args.csv_child)))
         return 0
@@ -372,6 +375,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             for engine in args.engine:
                 show(run_child([str(present[0]), str(prof), repr(args.long_step), engine,
                                 str(args.long_decimation), stop]))
+    if args.smoke:  # the memory cases too, at 36 s
+        return 0 if run_memory(0.01, args.dt, args.format, args.treatment) else 1
     return 0
 
 

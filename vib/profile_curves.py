@@ -28,8 +28,13 @@ sample:
   the GCV of the smoother that smooths each window on its own, ``N sum RSS_w / (N - sum
   tr H_w)^2``. The optimal ``lam`` of the sum-of-squares objective depends on the local noise
   and roughness per second, not on the length of the series, so windows at full sample
-  density estimate the same ``lam`` (a subsample would not). On a non-uniform grid the mean
-  step stands in for ``h`` (the short-series path uses scipy's exact GCV there).
+  density estimate the same ``lam`` (a subsample would not). Each window's ends add a little
+  apparent signal, so windows must be long: on the bench's 1 h / 1 ms angle (two sines and
+  0.05 deg noise) the whole-series DCT-GCV gives 0.092 s3, windows of 2^20 samples 0.065 s3,
+  of 2^19 0.019 s3 (GCV is flat there: the spline's bandwidth ``(lam / h)^(1/4)`` differs by
+  8 % and 47 %). The search uses a grid of step 1 in ``log10 s`` (0.25 for short series) and a
+  bounded refinement. On a non-uniform grid the mean step stands in for ``h`` (the
+  short-series path uses scipy's exact GCV there).
 
 Windowed curves are evaluated by building, per block of sorted evaluation times, a
 ``BSpline`` over the few knots and coefficients that block touches: the same de Boor
@@ -86,7 +91,7 @@ WINDOW_CORE = 1 << 19
 INTERP_OVERLAP = {3: 64, 5: 96}
 #: GCV of a long series: at most this many windows of this many samples.
 GCV_WINDOWS = 8
-GCV_WINDOW = 1 << 19
+GCV_WINDOW = 1 << 20
 # Below this many samples scipy's exact GCV is fast enough and the end fits have too few
 # points, so it is used directly.
 DCT_GCV_MIN_SAMPLES = 50
@@ -249,7 +254,7 @@ class _GcvTerms:
     eig2: FloatArray  # squared eigenvalues of the second-difference penalty
 
 
-def _gcv_terms(times: FloatArray, values: FloatArray) -> _GcvTerms:
+def _gcv_terms(times: FloatArray, values: FloatArray, eig2: FloatArray | None = None) -> _GcvTerms:
     from scipy.fft import dct
 
     n = values.size
@@ -260,11 +265,16 @@ def _gcv_terms(times: FloatArray, values: FloatArray) -> _GcvTerms:
     slope_b = float(np.polyfit(x[-m:] - length, values[-m:], 2)[1])
     detrended = values - (slope_a * x + (slope_b - slope_a) * x**2 / (2.0 * length))
     power = dct(detrended, type=2, norm="ortho") ** 2
-    eig2 = (2.0 - 2.0 * np.cos(np.pi * np.arange(n) / n)) ** 2
-    return _GcvTerms(n, power, eig2)
+    return _GcvTerms(n, power, _eigenvalues(n) if eig2 is None else eig2)
 
 
-def _gcv_choose(terms: list[_GcvTerms], h: float) -> float:
+def _eigenvalues(n: int) -> FloatArray:
+    """Squared eigenvalues of the second-difference penalty in the DCT-II basis."""
+    eig2: FloatArray = (2.0 - 2.0 * np.cos(np.pi * np.arange(n) / n)) ** 2
+    return eig2
+
+
+def _gcv_choose(terms: list[_GcvTerms], h: float, grid_step: float = 0.25) -> float:
     from scipy.optimize import minimize_scalar
 
     n = sum(w.n for w in terms)
@@ -277,11 +287,11 @@ def _gcv_choose(terms: list[_GcvTerms], h: float) -> float:
             dof += float(np.sum(gain))
         return n * rss / max(n - dof, 1e-300) ** 2
 
-    grid = np.arange(-8.0, 24.0 + 1e-9, 0.25)
+    grid = np.arange(-8.0, 24.0 + 1e-9, grid_step)
     scores = np.array([gcv(float(v)) for v in grid])
     best = float(grid[int(np.argmin(scores))])
     result = minimize_scalar(
-        gcv, bounds=(best - 0.25, best + 0.25), method="bounded", options={"xatol": 1e-4}
+        gcv, bounds=(best - grid_step, best + grid_step), method="bounded", options={"xatol": 1e-4}
     )
     log_s = float(result.x) if gcv(float(result.x)) <= gcv(best) else best
     return float(10.0**log_s * h**3)
@@ -313,8 +323,11 @@ def gcv_lambda(times: FloatArray, values: FloatArray) -> float:
     window = min(GCV_WINDOW, n)
     count = min(GCV_WINDOWS, -(-n // window))
     starts = [0] if count == 1 else [round(i * (n - window) / (count - 1)) for i in range(count)]
-    terms = [_gcv_terms(times[a : a + window], values[a : a + window]) for a in starts]
-    return _gcv_choose(terms, h)
+    eig2 = _eigenvalues(window)  # the same for every window
+    terms = [_gcv_terms(times[a : a + window], values[a : a + window], eig2) for a in starts]
+    # the GCV score is smooth in log10 s: a grid of step 1 and a bounded search over +-1
+    # find the minimum the short path's step 0.25 finds, with a third of the evaluations
+    return _gcv_choose(terms, h, grid_step=1.0)
 
 
 # --------------------------------------------------------------------------------------
