@@ -32,7 +32,7 @@ sample:
   apparent signal, so windows must be long: on the bench's 1 h / 1 ms angle (two sines and
   0.05 deg noise) the whole-series DCT-GCV gives 0.092 s3, windows of 2^20 samples 0.065 s3,
   of 2^19 0.019 s3 (GCV is flat there: the spline's bandwidth ``(lam / h)^(1/4)`` differs by
-  8 % and 47 %). The search uses a grid of step 1 in ``log10 s`` (0.25 for short series) and a
+  9 % and 48 %). The search uses a grid of step 1 in ``log10 s`` (0.25 for short series) and a
   bounded refinement. On a non-uniform grid the mean step stands in for ``h`` (the
   short-series path uses scipy's exact GCV there).
 
