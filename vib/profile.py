@@ -25,7 +25,8 @@ value, first and second derivative at arbitrary times, vectorised over a whole g
 The file format and sidecar schema are documented in ``profiles/README.md``. The stage is
 four modules: :mod:`vib.profile_sidecar` (the YAML schema), :mod:`vib.profile_read` (locating
 and reading the files), :mod:`vib.profile_curves` (the treatments, windowed for long series)
-and this one (checks across them, and the :class:`Profile`). Row numbers
+and this one (checks across them, and the :class:`Profile`); spline fits are cached by
+content in the user cache (:mod:`vib.profile_cache`). Row numbers
 in errors: for a CSV file, the line number in the file (the column header is row 1 unless a
 ``#`` header block precedes it); for Parquet, the 1-based record number.
 

@@ -36,6 +36,9 @@ sample:
   bounded refinement. On a non-uniform grid the mean step stands in for ``h`` (the
   short-series path uses scipy's exact GCV there).
 
+A long ``lowpass`` channel is filtered by ``sosfiltfilt`` over the whole series (a few
+copies of the column, transiently), then interpolated by windows.
+
 Windowed curves are evaluated by building, per block of sorted evaluation times, a
 ``BSpline`` over the few knots and coefficients that block touches: the same de Boor
 arithmetic on the same numbers as a whole-series ``BSpline``, so the same bits.
