@@ -148,7 +148,7 @@ def profile_inputs(
         else:
             out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
             done[key] = j
-    out *= a  # a * value + b, in place
+    out *= a  # in place: the same operations as out * a + b, no second array
     out += b
     return out
 
