@@ -249,3 +249,31 @@ def test_progress_bar_shows_each_running_runs_simulated_time(capsys) -> None:
     err = capsys.readouterr().err
     assert "[###############...............] 1/2 runs" in err
     assert "t=1234" not in err  # a finished run is no longer listed
+
+
+def test_the_printed_summary_leads_with_the_fuel_and_ranks_like_comparison_md() -> None:
+    from vib.study import markdown_table, summary_table
+
+    rows = [
+        {"architecture": "heavy", "profile": "p", "status": "ok", "fuel_delta_kg": 20.0, "fuel_delta_percent": 2.0,
+         "fuel_total_kg": 31.25, "fuel_total_percent": 3.125, "electric_peak_W": 99_440.0,
+         "mechanical_peak_W": 128_700.0, "total_energy_J": 3.6e9},
+        {"architecture": "light", "profile": "p", "status": "ok", "fuel_delta_kg": 10.0, "fuel_delta_percent": 1.0,
+         "fuel_total_kg": 12.5, "fuel_total_percent": 1.25, "electric_peak_W": 229_290.0,
+         "mechanical_peak_W": 249_540.0, "total_energy_J": 1.8e9},
+        {"architecture": "broken", "profile": "p", "status": "failed", "error": "gen (Generator.fmu) crashed at t=3 s"},
+    ]
+    lines = summary_table(rows).splitlines()
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    assert head[:7] == ["rank", "architecture", "profile", "fuel Δ off-takes [kg]", "[%]", "with weight [kg]", "[%]"]
+    cells = [[c.strip() for c in line.strip("|").split("|")] for line in lines[2:5]]
+    assert [c[1] for c in cells] == ["light", "heavy", "broken"]  # ranked by the fuel delta, failures last
+    light = dict(zip(head[7:], cells[0][7:], strict=True))
+    assert cells[0][3:7] == ["10.0", "1.00", "12.5", "1.25"]
+    assert light == {"electric peak [kW]": "229.3", "mechanical peak [kW]": "249.5",
+                     "shaft + bleed E [kWh]": "500.0", "status": "ok"}
+    assert cells[2][0] == "-" and cells[2][-1] == "failed [1]"
+    assert "1. broken x p: gen (Generator.fmu) crashed at t=3 s" in lines  # the message in full
+    # the same ranking as the full table
+    full = [line.split("|")[2].strip() for line in markdown_table(rows).splitlines()[2:5]]
+    assert full == ["light", "heavy", "broken"]

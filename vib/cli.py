@@ -362,7 +362,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     import json
 
     from vib.errors import StudyError
-    from vib.study import plan_study, run_study
+    from vib.study import comparison_rows, plan_study, run_study, summary_table
 
     if not args.manifests and args.space is None:
         msg = "give one or more manifests, or --space SPACE"
@@ -415,8 +415,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             ],
         }, indent=2))
     elif not args.quiet:
-        print((out / "comparison.md").read_text(encoding="utf-8"), end="")
-        print(f"{len(result.outcomes)} runs, {len(failed)} failed -> {out}/comparison.csv, comparison.md")
+        print(summary_table(comparison_rows(result)), end="")
+        print(f"{len(result.outcomes)} runs, {len(failed)} failed -> {out}/comparison.csv, comparison.md "
+              "(every domain's energy and average, every probe's peak, the itemised fuel)")
     for o in failed:
         print(f"vib compare: run {o.run.architecture} x {o.run.profile} failed: {o.error}", file=sys.stderr)
     return 1 if failed else 0

@@ -1032,6 +1032,63 @@ def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def summary_table(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The ranked table ``vib compare`` prints: the ranking key first, one peak per domain.
+
+    Rank, architecture, profile (parameters and slots when they vary), the fuel delta of the
+    off-takes (kg, % of the baseline mission fuel), the fuel with the equipment's weight when
+    the runs declare it, each domain's peak power (kW), the probe total's energy (shaft power plus
+    bleed enthalpy above ambient, kWh: a bookkeeping sum) and the status.
+    Every other column (energies and averages per domain, every probe's peak, the itemised
+    fuel) is in ``comparison.md`` and ``comparison.csv``; failed runs' messages are in full
+    below the table, as there.
+    """
+    ranked = sorted(rows, key=_rank_key)
+    slot_cols = sorted({k for r in rows for k in r if k.startswith("slot:")})
+    domains = [d for d in DOMAIN_ORDER if any(f"{d}_peak_W" in r for r in rows)]
+    weight = any("fuel_total_kg" in r for r in rows)
+    head = ["rank", "architecture", "profile"]
+    if any(r.get("parameters") for r in rows):
+        head.append("parameters")
+    head += [c.removeprefix("slot:") for c in slot_cols]
+    head += ["fuel Δ off-takes [kg]", "[%]"]
+    if weight:
+        head += ["with weight [kg]", "[%]"]
+    head += [f"{d} peak [kW]" for d in domains]
+    head += ["shaft + bleed E [kWh]", "status"]
+
+    def num(v: Any, scale: float, fmt: str) -> str:
+        return "" if v is None or (isinstance(v, float) and math.isnan(v)) else format(float(v) * scale, fmt)
+
+    lines = ["| " + " | ".join(head) + " |",
+             "|" + "|".join("---" if i < 3 or h == "status" else "---:" for i, h in enumerate(head)) + "|"]
+    notes: list[str] = []
+    for i, r in enumerate(ranked, 1):
+        cells = [str(i) if r.get("status") == "ok" else "-", str(r["architecture"]), str(r["profile"])]
+        if "parameters" in head:
+            cells.append(str(r.get("parameters", "")))
+        cells += [str(r.get(c, "")) for c in slot_cols]
+        cells += [num(r.get("fuel_delta_kg"), 1.0, ".1f"), num(r.get("fuel_delta_percent"), 1.0, ".2f")]
+        if weight:
+            cells += [num(r.get("fuel_total_kg"), 1.0, ".1f"), num(r.get("fuel_total_percent"), 1.0, ".2f")]
+        cells += [num(r.get(f"{d}_peak_W"), 1e-3, ".1f") for d in domains]
+        cells.append(num(r.get("total_energy_J"), 1 / 3.6e6, ".1f"))
+        if r.get("status") == "ok":
+            cells.append("ok")
+        else:
+            notes.append(f"{r['architecture']} x {r['profile']}" + (f" ({r['parameters']})" if r.get("parameters") else "")
+                         + f": {r.get('error') or 'no message'}")  # fmt: skip
+            if r.get("status") == "terminated":
+                cells.append(f"terminated at {r['terminated_at_s']:g} s [{len(notes)}]")
+            else:
+                cells.append(f"failed [{len(notes)}]")
+        lines.append("| " + " | ".join(c.replace("|", "/").replace("\n", " ") for c in cells) + " |")
+    if notes:
+        lines += ["", "Failed or terminated runs:", ""]
+        lines += [f"{n}. " + note.replace("\n", "\n   ") for n, note in enumerate(notes, 1)]
+    return "\n".join(lines) + "\n"
+
+
 #: (column header, comparison-row key, scale) of the fuel-breakdown table (docs/data.md §9)
 _BREAKDOWN_COLUMNS = (
     ("shaft [kg]", "fuel_shaft_kg", 1.0),
