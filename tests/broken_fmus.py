@@ -17,6 +17,8 @@ code  name        what happens in doStep(t >= fault_time) / get
 4     nan         P_el and I_bus become NaN
 5     abort       calls abort() (SIGABRT)
 6     leak        allocates and touches 16 MiB per step, returns Error when malloc fails
+7     gate        waits (10 ms naps) until the file named by ``$FAULTY_GATE`` holds a number
+                  >= t (a test steps a run through simulated time; no variable: no wait)
 8     load        the shared library segfaults in a constructor, when it is loaded
                   (compiled in only when 8 is the default)
 ====  ==========  ============================================================================
@@ -39,7 +41,7 @@ from vib.fmu_build import build_fmu
 
 FAULTS = {
     "none": 0, "segfault": 1, "hang": 2, "error": 3, "nan": 4, "abort": 5, "leak": 6,
-    "load": 8,
+    "gate": 7, "load": 8,
 }  # fmt: skip
 
 _CONFIG = """\
@@ -60,10 +62,13 @@ typedef struct {
 """
 
 _MODEL = r"""
+#define _POSIX_C_SOURCE 200809L /* nanosleep, for the gate */
 #include <math.h>
 #include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include "component.h"
 
 static volatile int *volatile nowhere = NULL;
@@ -81,6 +86,19 @@ void setStartValues(ModelInstance *comp) {
     M(leaked) = 0.0;
     M(P_el) = 0.0;
     M(I_bus) = 0.0;
+}
+
+/* fault 7: the number in the file $FAULTY_GATE (-inf while unreadable; +inf when unset) */
+static double gate(void) {
+    const char *path = getenv("FAULTY_GATE");
+    double value = -HUGE_VAL;
+    FILE *f;
+    if (path == NULL) return HUGE_VAL;
+    f = fopen(path, "r");
+    if (f == NULL) return value;
+    if (fscanf(f, "%lf", &value) != 1) value = -HUGE_VAL;
+    fclose(f);
+    return value;
 }
 
 static int active(ModelInstance *comp, int code) {
@@ -135,6 +153,11 @@ Status doStep(ModelInstance *comp, double t, double h) {
         case 2: for (;;) { spin++; }
         case 3: logError(comp, "fault injected: doStep refuses t=%g s", t); return Error;
         case 5: abort();
+        case 7: {
+            struct timespec nap = {0, 10000000L};
+            while (gate() < t) nanosleep(&nap, NULL);
+            return OK;
+        }
         case 6: {
             size_t n = (size_t)16 << 20;
             char *block = malloc(n);

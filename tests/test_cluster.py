@@ -8,16 +8,21 @@ end only its run, and a worker killed mid-study must lose nothing.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import math
 import os
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import pyarrow.parquet as pq
 import pytest
@@ -52,25 +57,29 @@ class Cluster:
             proc.wait(timeout=60)
 
 
-def _env(tmp: Path) -> dict[str, str]:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIB_", "DASK_"))}
+def _env(tmp: Path, extra: dict[str, str] | None = None) -> dict[str, str]:
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("VIB_", "DASK_", "FAULTY_"))}
     env["TMPDIR"] = str(tmp)
     env["PYTHONPATH"] = str(ROOT)  # this copy of vib, as the client uses
     env["PYTHONDONTWRITEBYTECODE"] = "1"
+    env.update(extra or {})
     return env
 
 
-def _spawn(args: list[str], cwd: Path) -> subprocess.Popen[bytes]:
+def _spawn(args: list[str], cwd: Path, extra: dict[str, str] | None = None) -> subprocess.Popen[bytes]:
     tmp = cwd / "tmp"
     tmp.mkdir(parents=True, exist_ok=True)
     with (cwd / "log.txt").open("wb") as log:  # the child keeps its own descriptor
-        return subprocess.Popen(args, cwd=cwd, env=_env(tmp), stdout=log, stderr=subprocess.STDOUT,
+        return subprocess.Popen(args, cwd=cwd, env=_env(tmp, extra), stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
 
 
-@pytest.fixture
-def cluster() -> Iterator[Cluster]:
-    """A scheduler and two single-process workers on 127.0.0.1, killed in any case."""
+@contextmanager
+def _start_cluster(extra: dict[str, str] | None = None) -> Iterator[Cluster]:
+    """A scheduler and two single-process workers on 127.0.0.1, killed in any case.
+
+    ``extra``: environment variables of the workers (none of the client's VIB_/DASK_ ones).
+    """
     home = Path(tempfile.mkdtemp(prefix="vib-cluster-home-"))
     sched_dir = home / "scheduler"
     sched_dir.mkdir()
@@ -96,7 +105,7 @@ def cluster() -> Iterator[Cluster]:
             c.workers.append(_spawn([
                 str(BIN / "dask"), "worker", "--scheduler-file", str(c.scheduler_file), "--nworkers", "1",
                 "--nthreads", "1", "--name", f"worker{i}", "--host", "127.0.0.1", "--no-dashboard", "--local-directory", str(wdir / "local"),
-            ], wdir))
+            ], wdir, extra))
         with distributed.Client(scheduler_file=str(c.scheduler_file), timeout=60) as client:
             client.wait_for_workers(2, timeout=START_TIMEOUT)
         yield c
@@ -108,6 +117,58 @@ def cluster() -> Iterator[Cluster]:
         import shutil
 
         shutil.rmtree(home, ignore_errors=True)
+
+
+@pytest.fixture
+def cluster() -> Iterator[Cluster]:
+    """A scheduler and two single-process workers on 127.0.0.1, killed in any case."""
+    with _start_cluster() as c:
+        yield c
+
+
+@pytest.fixture
+def gate(tmp_path) -> Path:
+    """The file whose number lets the Faulty FMU's gate (fault 7) pass up to that time."""
+    path = tmp_path / "gate.txt"
+    path.write_text("-1\n")
+    return path
+
+
+@pytest.fixture
+def gated_cluster(gate) -> Iterator[Cluster]:
+    """As ``cluster``, with ``FAULTY_GATE`` set on the workers (the client never sets it)."""
+    with _start_cluster({"FAULTY_GATE": str(gate)}) as c:
+        yield c
+
+
+class Recorder:
+    """Replaces ``vib.study._Progress``: a snapshot after every report a worker sends."""
+
+    def __init__(self) -> None:
+        self.records: list[tuple[str, Any, dict[str, Any]]] = []  # (run id, event, snapshot)
+        self.changed = threading.Condition()
+
+    def install(self, monkeypatch: pytest.MonkeyPatch) -> None:
+        import vib.study
+
+        recorder = self
+
+        class Recording(vib.study._Progress):
+            def reported(self, run: Any, event: Any) -> None:
+                super().reported(run, event)
+                with recorder.changed:
+                    recorder.records.append((run.run_id, event, self.snapshot()))
+                    recorder.changed.notify_all()
+
+        monkeypatch.setattr(vib.study, "_Progress", Recording)
+
+    def wait_for(self, what: str, condition: Callable[[], bool]) -> None:
+        """Block until ``condition()`` holds (checked at each record); fail after START_TIMEOUT."""
+        with self.changed:
+            assert self.changed.wait_for(condition, timeout=START_TIMEOUT), f"no progress report: {what}"
+
+    def times(self, run_id: str) -> list[float]:
+        return [e.time for r, e, _s in self.records if r == run_id]
 
 
 def _runs(out: Path) -> dict[str, Path]:
@@ -197,59 +258,138 @@ def test_a_crashing_fmu_ends_its_run_not_the_worker(tmp_path, build_dir, cluster
     assert json.loads((Path(out) / "study.json").read_text())["runs"][1]["status"] == "failed"
 
 
-def test_a_worker_killed_mid_study_loses_nothing(tmp_path, build_dir, cluster, monkeypatch) -> None:
-    """The worker running a (hanging) run is killed: that run is retried on the other worker.
-
-    The hanging run makes the kill deterministic: it is certainly in flight when its worker
-    dies. Retried on the survivor it hangs again, and its timeout records it as failed; every
-    other run completes, some of them retried. A rerun skips what is done.
-    """
-    import threading
-
+def _faulty_manifest(inputs: Path, tmp_path: Path, name: str, fault: int, fault_time: float) -> Path:
+    """``inputs/<name>.yaml``: the study's architecture with a Faulty load (``fault``, ``fault_time``)."""
     from broken_fmus import build_faulty
 
+    fmu = inputs / "fmus" / "Faulty.fmu"
+    if not fmu.is_file():
+        fmu.parent.mkdir(parents=True, exist_ok=True)
+        fmu.write_bytes(build_faulty(tmp_path / "faulty", 2).read_bytes())
+    path = inputs / f"{name}.yaml"
+    path.write_text(ARCH.format(name=name, profile="calm", p0=2000.0).replace(
+        "load: {fmu: ElectricLoad}", f"load: {{fmu: fmus/Faulty.fmu, parameters: {{fault: {fault}, fault_time: {fault_time}}}}}"))
+    return path
+
+
+def _set_gate(gate: Path, level: float) -> None:
+    tmp = gate.with_suffix(".new")
+    tmp.write_text(f"{level}\n")
+    tmp.replace(gate)  # the FMU reads either the old or the new number, never half of one
+
+
+def test_progress_of_dask_runs(tmp_path, build_dir, gate, gated_cluster, monkeypatch) -> None:
+    """The client's progress follows each Dask run: started, running, its simulated time, done.
+
+    Both runs (one per worker) are held by the Faulty FMU's gate at the first step past the
+    number in the gate file, and the test moves the gate only once the client has seen both
+    held. What the client must record is thus fixed, not a matter of timing: both running
+    near t=10, then near t=30, then done, each run's reported times increasing.
+    """
     from vib.study import plan_study, run_study
 
     inputs = tmp_path / "inputs"
-    (inputs / "fmus").mkdir(parents=True)
+    inputs.mkdir()
+    write_study(inputs)
+    _faulty_manifest(inputs, tmp_path, "gated", 7, 0.0)
+    monkeypatch.chdir(inputs)
+    out = tmp_path / "out"
+    plan = plan_study(["gated.yaml"], out, sets=["gen.P_0=1000,2000"])
+    ids = [r.run_id for r in plan]
+    assert len(ids) == 2
+    recorder = Recorder()
+    recorder.install(monkeypatch)
+    problems: list[AssertionError] = []
+
+    def held_at(level: float) -> Callable[[], bool]:
+        return lambda: all(any(t >= level for t in recorder.times(i)) for i in ids)
+
+    def step_the_gate() -> None:
+        try:
+            for level in (10.0, 30.0):
+                _set_gate(gate, level)
+                recorder.wait_for(f"both runs past t={level:g}", held_at(level))
+        except AssertionError as e:
+            problems.append(e)
+        finally:
+            _set_gate(gate, 1e9)  # let the runs finish in any case
+
+    stepper = threading.Thread(target=step_the_gate)
+    stepper.start()
+    try:
+        result = run_study(plan, out, scheduler=gated_cluster.address, quiet=True)
+    finally:
+        _set_gate(gate, 1e9)
+        stepper.join(timeout=START_TIMEOUT)
+    assert not problems, problems
+    assert [o.status for o in result.outcomes] == ["ok", "ok"]
+    workers = set()
+    for run_id in ids:
+        events = [e for r, e, _s in recorder.records if r == run_id]
+        assert math.isnan(events[0].time)  # the first report: started, the child is loading
+        times = [e.time for e in events[1:]]
+        assert not any(math.isnan(t) for t in times)  # one attempt: no second start
+        assert times == sorted(times)  # the simulated time only moves on
+        # held by the gate at its first step past 10 and past 30 (t of that step: 10 or 11 s)
+        assert any(10.0 <= t <= 11.0 for t in times), times
+        assert any(30.0 <= t <= 31.0 for t in times), times
+        workers |= {e.worker for e in events}
+    assert workers == {"worker0", "worker1"}  # one run per worker, at the same time
+    snapshots = [s for _r, _e, s in recorder.records]
+    both = next(s for s in snapshots if all(s["times"].get(i, -1.0) >= 10.0 for i in ids))
+    assert (both["done"], both["running"], both["failed"]) == (0, 2, 0)
+    assert all(s["done"] == 0 for s in snapshots)  # no report of a run once done
+
+
+def test_a_worker_killed_mid_study_loses_nothing(tmp_path, build_dir, cluster, monkeypatch) -> None:
+    """The worker running a (hanging) run is killed: that run is retried on the other worker.
+
+    The kill is deterministic: it happens once the worker has reported that it started the
+    hanging run (its progress event), and the run cannot finish before. Retried on the
+    survivor it hangs again, and its timeout records it as failed; every other run
+    completes, some of them perhaps retried. A rerun skips what is done.
+    """
+    from vib.study import plan_study, run_study
+
+    inputs = tmp_path / "inputs"
+    inputs.mkdir()
     manifests, _ = write_study(inputs)
-    (inputs / "fmus" / "Faulty.fmu").write_bytes(build_faulty(tmp_path / "faulty", 2).read_bytes())
-    hang = inputs / "hang.yaml"
-    hang.write_text(ARCH.format(name="hang", profile="calm", p0=2000.0).replace(
-        "load: {fmu: ElectricLoad}", "load: {fmu: fmus/Faulty.fmu, parameters: {fault: 2, fault_time: 10.0}}"))
+    hang = _faulty_manifest(inputs, tmp_path, "hang", 2, 10.0)
     monkeypatch.chdir(inputs)
     out = tmp_path / "out"
     sets = ["gen.R_source=0.01,0.02"]
     plan = plan_study([hang], out) + plan_study(manifests, out, sets=sets)
     assert len(plan) == 5
-    hang_key = f"vib-run-{plan[0].run_id[:16]}"
+    hang_id = plan[0].run_id
+    recorder = Recorder()
+    recorder.install(monkeypatch)
     killed: list[str] = []
-    stop = threading.Event()
+
+    def started() -> bool:
+        return any(r == hang_id for r, _e, _s in recorder.records)
 
     def kill_the_hanging_runs_worker() -> None:
-        with distributed.Client(cluster.address, timeout=60) as client:
-            while not stop.is_set():
-                for addr, keys in client.processing().items():
-                    if any(str(k).startswith(hang_key) for k in keys):
-                        name = str(client.scheduler_info()["workers"][addr]["name"])
-                        cluster.kill_worker(int(name.removeprefix("worker")))
-                        killed.append(addr)
-                        return
-                stop.wait(0.2)
+        with contextlib.suppress(AssertionError):  # no report: the assertions below say so
+            recorder.wait_for("the hanging run started", started)
+            name = next(e.worker for r, e, _s in recorder.records if r == hang_id)
+            cluster.kill_worker(int(name.removeprefix("worker")))
+            killed.append(name)
 
     killer = threading.Thread(target=kill_the_hanging_runs_worker)
     killer.start()
     try:
         first = run_study(plan, out, scheduler=cluster.address, quiet=True, timeout=30.0)
     finally:
-        stop.set()
-        killer.join(timeout=120)
+        killer.join(timeout=START_TIMEOUT)
     assert len(killed) == 1
     assert sum(w.poll() is None for w in cluster.workers) == 1
     statuses = [o.status for o in first.outcomes]
     assert statuses == ["failed"] + ["ok"] * 4
     # retried on the surviving worker, where it hung again until the run's timeout
     assert "did not return within the wall-clock timeout of 30 s" in (first.outcomes[0].error or "")
+    starts = [e.worker for r, e, _s in recorder.records if r == hang_id and math.isnan(e.time)]
+    assert starts[0] == killed[0]
+    assert starts[-1] != killed[0]  # the retry ran on the other worker
     assert (Path(plan[0].folder) / "error.json").is_file()
     state = json.loads((out / "study.json").read_text())
     assert [r["status"] for r in state["runs"]] == statuses

@@ -35,6 +35,15 @@ client's working directory nor ``--out``, so nothing travels by path:
    ids, folders, resume and numbers are those of a local study: the Parquet bytes are the
    worker's, unchanged.
 
+**Progress.** While a run executes, the worker forwards the simulated time of its isolated
+child (the shared :class:`~vib.isolation.Tracker` that also names a crash's time) to the
+client: a thread next to the run reads the tracker every :data:`PROGRESS_INTERVAL` s and,
+when the time has moved, logs a Dask event (``Worker.log_event``) on a topic private to the
+study; the client subscribes to it (``Client.subscribe_topic``) and hands each
+:class:`ProgressEvent` to the study's progress line, in the client's own thread. A run is
+*running* from the worker's first event (``time`` NaN: the child is starting), not from
+its submission; a run retried after its worker died starts a new ``attempt``.
+
 Before any run is submitted, :func:`check_workers` compares every worker's vib, Python,
 fmpy and numpy versions and platform with the client's and refuses a study on a worker that
 differs (its numbers would not be reproducible); each run checks again on the worker that
@@ -62,26 +71,30 @@ import contextlib
 import hashlib
 import json
 import logging
+import math
 import multiprocessing
 import os
 import platform
+import queue
 import shutil
 import sys
 import tempfile
 import threading
 import time as _time
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, Self
 
 from vib import __version__
 from vib.errors import StudyError, VibError
 
 __all__ = [
+    "PROGRESS_INTERVAL",
     "ClusterConfig",
     "Job",
+    "ProgressEvent",
     "RemoteOutcome",
     "build_cluster",
     "check_workers",
@@ -102,6 +115,11 @@ Scalar = float | int | bool | str
 RUN_FILES = ("timeseries.parquet", "loops.parquet", "summary.json")
 #: How long the client waits for the first worker [s].
 WORKER_WAIT = 120.0
+#: How often a worker looks at a running run's simulated time [s]: at most one progress
+#: message per run and interval reaches the scheduler and the client.
+PROGRESS_INTERVAL = 0.5
+#: How often the client's progress line is redrawn while no event arrives [s].
+_TICK = 0.5
 
 
 # ---------------------------------------------------------------------------------------
@@ -482,6 +500,33 @@ class RemoteOutcome:
     seconds: float
 
 
+@dataclass(frozen=True, slots=True)
+class ProgressEvent:
+    """A run executing on a worker, as the worker reports it.
+
+    ``time`` is the run's simulated time [s], NaN in the first event of an attempt (the
+    isolated child is starting and loading its FMUs). ``attempt`` names one execution: a
+    run that Dask retries on another worker reports a new one.
+    """
+
+    run_id: str
+    attempt: str
+    worker: str
+    time: float
+
+
+def _event(message: Any) -> ProgressEvent | None:
+    """A progress event from a Dask event's message (None for anything else)."""
+    if not isinstance(message, Mapping):
+        return None
+    try:
+        t = message.get("t")
+        return ProgressEvent(str(message["run"]), str(message["attempt"]), str(message["name"]),
+                             math.nan if t is None else float(t))
+    except (KeyError, TypeError, ValueError):
+        return None
+
+
 def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[str, Any] | None, str | None]:
     """Log the worker's records and write the run folder; (status, summary, error)."""
     worker_root = str(reply.get("root", ""))
@@ -510,8 +555,10 @@ def run_remote(
     timeout: float | str | None = None,
     memory_limit_mb: int | None = None,
     on_start: Callable[[str], None] | None = None,
+    on_progress: Callable[[ProgressEvent], None] | None = None,
+    on_tick: Callable[[], None] | None = None,
     worker_wait: float = WORKER_WAIT,
-) -> Iterator[RemoteOutcome]:
+) -> Generator[RemoteOutcome, None, None]:
     """Run planned runs on a Dask cluster; yield each outcome once its folder is written.
 
     Parameters
@@ -523,7 +570,13 @@ def run_remote(
     timeout, memory_limit_mb
         Per-run limits, applied on the worker to the run's isolated child.
     on_start
-        Called with a run id when its inputs are on their way.
+        Called with a run id when its inputs are on their way (submitted, maybe queued).
+    on_progress
+        Called with each :class:`ProgressEvent` a worker sends: the run started executing
+        (``time`` NaN), its simulated time moved. Called in the caller's thread, between
+        outcomes, in the order each worker sent them.
+    on_tick
+        Called about every 0.5 s while the study waits (to redraw a progress line).
 
     Raises
     ------
@@ -554,7 +607,7 @@ def run_remote(
                 msg = f"no Dask worker joined the scheduler {scheduler} within {worker_wait:g} s"
                 raise StudyError(msg) from e
             check_workers(client)
-            yield from _submit(client, runs, timeout, memory_limit_mb, on_start)
+            yield from _submit(client, runs, timeout, memory_limit_mb, on_start, on_progress, on_tick)
         finally:
             client.close()
     finally:
@@ -575,8 +628,12 @@ def _scatter(client: Any, blobs: Mapping[str, bytes], attempts: int = 5) -> dict
     raise StudyError(msg)
 
 
+_DONE = object()  # in the client's event queue: a future finished
+
+
 def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str | None, memory_mb: int | None,
-            on_start: Callable[[str], None] | None) -> Iterator[RemoteOutcome]:
+            on_start: Callable[[str], None] | None, on_progress: Callable[[ProgressEvent], None] | None,
+            on_tick: Callable[[], None] | None) -> Iterator[RemoteOutcome]:
     from distributed import as_completed
 
     prepared: dict[str, _Prepared] = {}
@@ -585,6 +642,8 @@ def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str
             prepared[spec["run_id"]] = prepare_job(**spec)
         except VibError as e:
             yield RemoteOutcome(spec["run_id"], "failed", None, str(e), 0.0)
+    if not prepared:
+        return
     # every blob once, before any run starts: a worker lost later takes no input with it
     blobs: dict[str, bytes] = {}
     for p in prepared.values():
@@ -592,13 +651,19 @@ def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str
     scattered = {k.removeprefix("vib-blob-"): f for k, f in _scatter(client, {f"vib-blob-{k}": v for k, v in blobs.items()}).items()}
     keys: dict[Any, str] = {}
     t0: dict[str, float] = {}
+    # worker events and finished futures, both delivered on the client's event-loop thread
+    inbox: queue.SimpleQueue[Any] = queue.SimpleQueue()
+    topic = f"vib-progress-{os.urandom(8).hex()}" if on_progress is not None else None
+    if topic is not None:
+        client.subscribe_topic(topic, lambda event: inbox.put(event[1]))  # (timestamp, message)
 
     def submit(run_id: str) -> Any:
         p = prepared[run_id]
         needed = {sha: scattered[sha] for _rel, sha in p.job.layout}
-        fut = client.submit(execute_job, p.job, needed, timeout, memory_mb, pure=False,
+        fut = client.submit(execute_job, p.job, needed, timeout, memory_mb, topic, pure=False,
                             key=f"vib-run-{run_id[:16]}-{os.urandom(4).hex()}")
         keys[fut.key] = run_id
+        fut.add_done_callback(lambda _f: inbox.put(_DONE))
         return fut
 
     futures = []
@@ -609,26 +674,44 @@ def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str
             on_start(run_id)
     retried: set[str] = set()
     pending = as_completed(futures)  # type: ignore[no-untyped-call]
-    for fut in pending:
-        run_id = keys[fut.key]
-        try:
-            status, summary, error = _collect(prepared[run_id], fut.result())
-        except VibError as e:
-            status, summary, error = "failed", None, str(e)
-        except Exception as e:  # noqa: BLE001 - worker died (KilledWorker), task lost, or a bug
-            if run_id not in retried:  # Dask gave the task up (its worker or inputs were lost): once more
-                _log.warning("run %s lost on the Dask cluster (%s: %s); submitting it again",
-                             run_id[:12], type(e).__name__, e)
-                retried.add(run_id)
+    try:
+        while True:
+            with contextlib.suppress(queue.Empty):
+                item = inbox.get(timeout=_TICK)
+                while True:  # every event that arrived, in order, before any outcome
+                    event = None if item is _DONE else _event(item)
+                    if event is not None and on_progress is not None:
+                        on_progress(event)
+                    item = inbox.get_nowait()
+            if on_tick is not None:
+                on_tick()
+            if pending.is_empty():  # type: ignore[no-untyped-call]
+                break
+            ready = pending.next_batch(block=False) if pending.has_ready() else ()  # type: ignore[no-untyped-call]
+            for fut in ready:
+                run_id = keys[fut.key]
                 try:
-                    again = _scatter(client, {f"vib-blob-{k}": v for k, v in prepared[run_id].blobs.items()})
-                    scattered.update({k.removeprefix("vib-blob-"): f for k, f in again.items()})
-                    pending.add(submit(run_id))  # type: ignore[no-untyped-call]
-                    continue
-                except StudyError as e2:
-                    e = e2
-            status, summary, error = "failed", None, f"Dask worker failed: {type(e).__name__}: {e}"
-        yield RemoteOutcome(run_id, status, summary, error, _time.perf_counter() - t0[run_id])
+                    status, summary, error = _collect(prepared[run_id], fut.result())
+                except VibError as e:
+                    status, summary, error = "failed", None, str(e)
+                except Exception as e:  # noqa: BLE001 - worker died (KilledWorker), task lost, or a bug
+                    if run_id not in retried:  # Dask gave the task up (its worker or inputs were lost): once more
+                        _log.warning("run %s lost on the Dask cluster (%s: %s); submitting it again",
+                                     run_id[:12], type(e).__name__, e)
+                        retried.add(run_id)
+                        try:
+                            again = _scatter(client, {f"vib-blob-{k}": v for k, v in prepared[run_id].blobs.items()})
+                            scattered.update({k.removeprefix("vib-blob-"): f for k, f in again.items()})
+                            pending.add(submit(run_id))  # type: ignore[no-untyped-call]
+                            continue
+                        except StudyError as e2:
+                            e = e2
+                    status, summary, error = "failed", None, f"Dask worker failed: {type(e).__name__}: {e}"
+                yield RemoteOutcome(run_id, status, summary, error, _time.perf_counter() - t0[run_id])
+    finally:
+        if topic is not None:
+            with contextlib.suppress(Exception):  # the client may be closing already
+                client.unsubscribe_topic(topic)
 
 
 # ---------------------------------------------------------------------------------------
@@ -726,6 +809,58 @@ def _run_in_child(job: Job, root: str, out: str) -> None:
     write_run(result, Path(out), summary, force=True)
 
 
+class _Reporter:
+    """Forwards a running run's simulated time from its worker to the client (Dask events).
+
+    The first event (``t`` None) says the run has started on this worker; then, every
+    :data:`PROGRESS_INTERVAL` s, the tracker's time if it moved. Outside a Dask worker, or
+    without a topic, it sends nothing. Sending never fails the run.
+    """
+
+    def __init__(self, topic: str | None, run_id: str, tracker: Any) -> None:
+        self.topic = topic
+        self.run_id = run_id
+        self.tracker = tracker
+        self.attempt = os.urandom(6).hex()
+        self.stop = threading.Event()
+        self.worker: Any = None
+        self.thread: threading.Thread | None = None
+        if topic is not None:
+            with contextlib.suppress(ImportError, ValueError):  # ValueError: not on a worker
+                from distributed import get_worker
+
+                self.worker = get_worker()
+
+    def send(self, t: float | None) -> None:
+        if self.worker is None or self.topic is None:
+            return
+        message = {"run": self.run_id, "attempt": self.attempt, "name": str(self.worker.name), "t": t}
+        try:
+            self.worker.log_event(self.topic, message)
+        except Exception as e:  # noqa: BLE001 - progress is a display: the run goes on without it
+            _log.debug("cannot send progress of run %s: %s", self.run_id[:12], e)
+
+    def __enter__(self) -> Self:
+        if self.worker is not None:
+            self.send(None)
+            self.thread = threading.Thread(target=self._watch, name=f"vib-progress-{self.run_id[:8]}", daemon=True)
+            self.thread.start()
+        return self
+
+    def _watch(self) -> None:
+        last = math.nan
+        while not self.stop.wait(PROGRESS_INTERVAL):
+            t = float(self.tracker.time)
+            if not math.isnan(t) and t != last:
+                self.send(t)
+                last = t
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop.set()
+        if self.thread is not None:
+            self.thread.join()
+
+
 class _Capture(logging.Handler):
     """Collects the log records of one thread (the run's, re-logged by the isolation)."""
 
@@ -746,13 +881,15 @@ class _Capture(logging.Handler):
 
 
 def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | None,
-                memory_limit_mb: int | None) -> dict[str, Any]:
+                memory_limit_mb: int | None, topic: str | None = None) -> dict[str, Any]:
     """Run one job on a worker; never raises.
 
     Returns ``{"status": "ok", "files": {name: bytes}, "root": ..., "logs": [...]}`` or
     ``{"status": "failed", "error": message, ...}``. The private temp folder is removed.
+    With a ``topic``, the run's start and simulated time are sent to the client as Dask
+    events on it (:class:`ProgressEvent`).
     """
-    from vib.isolation import run_isolated
+    from vib.isolation import new_tracker, run_isolated
 
     capture = _Capture()
     logging.getLogger().addHandler(capture)
@@ -767,7 +904,10 @@ def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | Non
         _materialise(job, blobs, root)
         out = temp / "run"
         _allow_children()
-        run_isolated(_run_in_child, job, str(root), str(out), timeout=timeout, memory_limit_mb=memory_limit_mb)
+        tracker = new_tracker()  # the child's simulated time, read by the reporter
+        with _Reporter(topic, job.run_id, tracker):
+            run_isolated(_run_in_child, job, str(root), str(out), timeout=timeout, memory_limit_mb=memory_limit_mb,
+                         progress_tracker=tracker)
         files = {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.is_file() and not p.name.startswith(".")}
         reply.update(status="ok", files=files)
     except VibError as e:

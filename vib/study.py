@@ -509,7 +509,13 @@ def _complete(run: PlannedRun) -> dict[str, Any] | None:
 
 
 class _Progress:
-    """A progress bar on a terminal, log lines otherwise, nothing when quiet."""
+    """A progress bar on a terminal, log lines otherwise, nothing when quiet.
+
+    The line counts runs done, running and failed, and shows the simulated time of up to
+    three running runs: a local run's from its child's shared tracker, a Dask run's as its
+    worker last reported it (:meth:`reported`; a Dask run counts as running from the
+    moment a worker starts it, not from its submission).
+    """
 
     def __init__(self, total: int, quiet: bool) -> None:
         self.total = total
@@ -518,10 +524,32 @@ class _Progress:
         self.quiet = quiet
         self.tty = sys.stderr.isatty()
         self.t0 = _time.perf_counter()
-        self.running: dict[str, tuple[str, Any]] = {}  # run id -> (label, shared tracker)
+        self.running: dict[str, tuple[str, Any]] = {}  # run id -> (label, anything with .time)
+        self.finished: set[str] = set()
 
     def start(self, run: PlannedRun, tracker: Any) -> None:
         self.running[run.run_id] = (f"{run.architecture} x {run.profile}", tracker)
+
+    def reported(self, run: PlannedRun, event: Any) -> None:
+        """A Dask worker's report (:class:`vib.cluster.ProgressEvent`) on a run.
+
+        ``time`` NaN: an attempt started (also a retry on another worker, which replaces the
+        lost one); else the attempt's simulated time. Late reports of a finished run or of
+        a replaced attempt are ignored.
+        """
+        if run.run_id in self.finished:
+            return
+        current = self.running.get(run.run_id)
+        if current is not None and not math.isnan(event.time) and getattr(current[1], "attempt", None) != event.attempt:
+            return  # an older attempt's report, arriving after its retry started
+        if current is None and not self.quiet and not self.tty and math.isnan(event.time):
+            _log.debug("run %s started on Dask worker %s", run.run_id[:12], event.worker)
+        self.start(run, event)  # the event reads like a tracker: .time
+
+    def snapshot(self) -> dict[str, Any]:
+        """Runs done, running, failed, and each running run's simulated time [s] (NaN: starting)."""
+        return {"done": self.done, "running": len(self.running), "failed": self.failed,
+                "times": {run_id: float(getattr(t, "time", math.nan)) for run_id, (_l, t) in self.running.items()}}
 
     def refresh(self) -> None:
         """Redraw the bar with each running run's simulated time (terminal only)."""
@@ -534,8 +562,8 @@ class _Progress:
         for label, tracker in list(self.running.values())[:3]:
             t = getattr(tracker, "time", math.nan)
             now.append(f"{label[:28]} starting" if math.isnan(t) else f"{label[:28]} t={t:.0f} s")
-        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), "
-                         f"{_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:90]:<90}")
+        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs, {len(self.running)} running "
+                         f"({self.failed} failed), {_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:80]:<80}")
         sys.stderr.flush()
 
     def interrupted(self) -> None:
@@ -548,6 +576,7 @@ class _Progress:
         self.done += 1
         self.failed += outcome.status == "failed"
         self.running.pop(outcome.run.run_id, None)
+        self.finished.add(outcome.run.run_id)
         if self.quiet:
             return
         what = f"{outcome.run.architecture} x {outcome.run.profile}"
@@ -687,7 +716,7 @@ def _run_locked(
         _write_state(out, plan, outcomes)
 
     if todo and scheduler:
-        _run_dask(todo, scheduler, timeout, memory_limit_mb, finish)
+        _run_dask(todo, scheduler, timeout, memory_limit_mb, finish, progress)
     elif todo:
         from vib.isolation import new_tracker
 
@@ -723,15 +752,30 @@ def _run_locked(
 
 
 def _run_dask(todo: Sequence[PlannedRun], scheduler: str, timeout: float | str | None, memory_mb: int | None,
-              finish: Callable[..., None]) -> None:
+              finish: Callable[..., None], progress: _Progress | None = None) -> None:
+    from contextlib import closing
+
     from vib.cluster import run_remote  # inputs as blobs, run folders written here (vib/cluster.py)
 
     runs = {run.run_id: run for run in todo}
     specs = [{"run_id": r.run_id, "folder": r.folder, "manifest": r.spec.manifest, "profile": r.spec.profile,
               "parameters": r.spec.parameters, "substitutions": r.spec.substitutions, "label": r.spec.label,
               "variant": r.spec.variant} for r in todo]
-    for o in run_remote(scheduler, specs, timeout=timeout, memory_limit_mb=memory_mb):
-        finish(runs[o.run_id], o.status, o.summary, o.error, o.seconds)
+
+    def reported(event: Any) -> None:
+        if progress is not None and event.run_id in runs:
+            progress.reported(runs[event.run_id], event)
+
+    outcomes = run_remote(scheduler, specs, timeout=timeout, memory_limit_mb=memory_mb, on_progress=reported,
+                          on_tick=progress.refresh if progress is not None else None)
+    try:
+        with closing(outcomes):  # an interrupt closes the client (and a cluster vib built) at once
+            for o in outcomes:
+                finish(runs[o.run_id], o.status, o.summary, o.error, o.seconds)
+    except BaseException:
+        if progress is not None:
+            progress.interrupted()
+        raise
 
 
 def _write_state(out: Path, plan: Sequence[PlannedRun], outcomes: Mapping[str, RunOutcome]) -> None:
