@@ -83,7 +83,8 @@ import threading
 import time as _time
 import traceback
 from collections.abc import Callable, Generator, Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import Any, NoReturn, Self
 
@@ -376,6 +377,7 @@ class _Prepared:
     names: Mapping[str, str]  # relative path -> the path as a local run writes it
     root: str  # the client folder the relative paths start from
     digest: str
+    seconds: float = 0.0  # how long preparing it took [s]
 
 
 def _sha(data: bytes) -> str:
@@ -391,8 +393,13 @@ def prepare_job(
     substitutions: Sequence[tuple[str, str]] = (),
     label: str = "",
     variant: Sequence[tuple[str, str]] = (),
+    cache: dict[Any, Any] | None = None,
 ) -> _Prepared:
     """Resolve a planned run's inputs on the client into blobs and a :class:`Job`.
+
+    ``cache`` (one per study) keeps each manifest's architecture and FMU information, each
+    profile and each file's bytes and SHA-256, so that the N runs of a sweep read and hash
+    their inputs once, not N times.
 
     Raises
     ------
@@ -404,18 +411,28 @@ def prepare_job(
     from vib.profile import load_profile
     from vib.simulation import load_components
 
-    arch = load_architecture(manifest, substitutions=dict(substitutions))
+    memo: dict[Any, Any] = {} if cache is None else cache
+
+    def cached(key: Any, make: Callable[[], Any]) -> Any:
+        if key not in memo:
+            memo[key] = make()
+        return memo[key]
+
+    def base() -> tuple[Any, Any]:
+        arch = load_architecture(manifest, substitutions=dict(substitutions))
+        return arch, load_components(arch)  # builds missing reference FMUs here, never on a worker
+
+    arch, infos = cached(("arch", manifest, tuple(substitutions)), base)
     if parameters:
         arch = arch.with_parameters(dict(parameters))
-    infos = load_components(arch)  # builds missing reference FMUs here, never on a worker
     profile_path = profile or (str(arch.profile) if arch.profile else None)
-    prof = load_profile(profile_path) if profile_path else None
+    prof = cached(("profile", profile_path), lambda: load_profile(profile_path)) if profile_path else None
     # every input, with the string a local run writes for it in the provenance
     inputs: list[tuple[Path, str]] = [(Path(manifest), str(manifest))]
     inputs += [(p, str(p)) for p in arch.files]
     inputs += [(Path(p), str(p)) for _slot, p in substitutions]
     inputs += [(info.path, str(info.path)) for info in infos.values()]
-    own = load_profile(arch.profile) if profile and arch.profile else None  # the manifest's own
+    own = cached(("profile", str(arch.profile)), lambda: load_profile(arch.profile)) if profile and arch.profile else None  # the manifest's own
     for p in (prof, own):  # the manifest's profile too: loading the manifest checks it exists
         if p is not None:
             inputs.append((p.path, str(p.path)))
@@ -430,13 +447,16 @@ def prepare_job(
     blobs: dict[str, bytes] = {}
     layout: dict[str, str] = {}
     names: dict[str, str] = {}
+    def read(path: str) -> tuple[bytes, str]:
+        data = Path(path).read_bytes()
+        return data, _sha(data)
+
     for path, name in absolute.items():
         try:
-            data = Path(path).read_bytes()
+            data, key = cached(("file", path), partial(read, path))
         except OSError as e:
             msg = f"{name}: cannot read an input of run {run_id[:12]}: {e}"
             raise VibError(msg) from e
-        key = _sha(data)
         blobs[key] = data
         layout[rel(path)] = key
         names[rel(path)] = name
@@ -498,6 +518,10 @@ class RemoteOutcome:
     summary: dict[str, Any] | None
     error: str | None
     seconds: float
+    #: where the run's time went [s]: ``prepare`` and ``collect`` on the client (inputs
+    #: resolved and read; results checked and written), ``inputs``, ``run`` and ``results``
+    #: on the worker (blobs laid out, the isolated run, the run folder read back)
+    timing: Mapping[str, float] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
@@ -628,86 +652,135 @@ def _scatter(client: Any, blobs: Mapping[str, bytes], attempts: int = 5) -> dict
     raise StudyError(msg)
 
 
-_DONE = object()  # in the client's event queue: a future finished
+def _warm_up(client: Any) -> None:
+    """Start each worker's forkserver (preloading vib) now, while the client prepares the runs.
+
+    Every Dask worker process has a forkserver of its own for the runs' isolated children;
+    it imports vib, numpy and fmpy once (about a second of CPU), which would otherwise
+    delay each worker's first run. It runs out of band (``Client.run``, in a thread of the
+    worker, not as a task: the scheduler's placement of runs is left alone); a worker that
+    cannot start it reports that with its first run.
+    """
+    with contextlib.suppress(Exception):  # an optimisation only
+        client.run(_warm_up_worker, wait=False)
+
+
+async def _warm_up_worker() -> None:
+    import asyncio
+
+    with contextlib.suppress(Exception):
+        await asyncio.to_thread(warm_up)
+
+
+def warm_up() -> int:
+    """On a worker: start its forkserver with one trivial isolated child; the child's pid."""
+    from vib.isolation import run_isolated
+
+    _allow_children()
+    return run_isolated(os.getpid)
 
 
 def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str | None, memory_mb: int | None,
             on_start: Callable[[str], None] | None, on_progress: Callable[[ProgressEvent], None] | None,
             on_tick: Callable[[], None] | None) -> Iterator[RemoteOutcome]:
-    from distributed import as_completed
-
-    prepared: dict[str, _Prepared] = {}
-    for spec in runs:
-        try:
-            prepared[spec["run_id"]] = prepare_job(**spec)
-        except VibError as e:
-            yield RemoteOutcome(spec["run_id"], "failed", None, str(e), 0.0)
-    if not prepared:
-        return
-    # every blob once, before any run starts: a worker lost later takes no input with it
-    blobs: dict[str, bytes] = {}
-    for p in prepared.values():
-        blobs.update(p.blobs)
-    scattered = {k.removeprefix("vib-blob-"): f for k, f in _scatter(client, {f"vib-blob-{k}": v for k, v in blobs.items()}).items()}
-    keys: dict[Any, str] = {}
-    t0: dict[str, float] = {}
+    _warm_up(client)
     # worker events and finished futures, both delivered on the client's event-loop thread
-    inbox: queue.SimpleQueue[Any] = queue.SimpleQueue()
+    inbox: queue.SimpleQueue[tuple[str, Any]] = queue.SimpleQueue()
     topic = f"vib-progress-{os.urandom(8).hex()}" if on_progress is not None else None
     if topic is not None:
-        client.subscribe_topic(topic, lambda event: inbox.put(event[1]))  # (timestamp, message)
+        client.subscribe_topic(topic, lambda event: inbox.put(("event", event[1])))  # (timestamp, message)
+    prepared: dict[str, _Prepared] = {}
+    scattered: dict[str, Any] = {}  # sha256 -> the future of its blob (held until the study ends)
+    in_flight: dict[str, tuple[Any, str]] = {}  # task key -> (future, run id); dropped once collected
+    t0: dict[str, float] = {}
+    cache: dict[Any, Any] = {}
 
-    def submit(run_id: str) -> Any:
+    def ship(blobs: Mapping[str, bytes]) -> None:
+        """Scatter the blobs no worker has yet, to every worker, before a run needs them."""
+        new = {f"vib-blob-{k}": v for k, v in blobs.items() if k not in scattered}
+        if new:
+            scattered.update({k.removeprefix("vib-blob-"): f for k, f in _scatter(client, new).items()})
+
+    def submit(run_id: str) -> None:
         p = prepared[run_id]
         needed = {sha: scattered[sha] for _rel, sha in p.job.layout}
         fut = client.submit(execute_job, p.job, needed, timeout, memory_mb, topic, pure=False,
                             key=f"vib-run-{run_id[:16]}-{os.urandom(4).hex()}")
-        keys[fut.key] = run_id
-        fut.add_done_callback(lambda _f: inbox.put(_DONE))
-        return fut
+        in_flight[fut.key] = (fut, run_id)
+        fut.add_done_callback(lambda f: inbox.put(("done", f.key)))
 
-    futures = []
-    for run_id in prepared:
-        futures.append(submit(run_id))
-        t0[run_id] = _time.perf_counter()
-        if on_start is not None:
-            on_start(run_id)
+    def outcome(run_id: str, reply: Any) -> RemoteOutcome:
+        started = _time.perf_counter()
+        status, summary, error = _collect(prepared[run_id], reply)
+        timing = dict(reply.get("timing", {}))
+        timing["prepare"] = prepared[run_id].seconds
+        timing["collect"] = _time.perf_counter() - started
+        return RemoteOutcome(run_id, status, summary, error, _time.perf_counter() - t0[run_id], timing)
+
     retried: set[str] = set()
-    pending = as_completed(futures)  # type: ignore[no-untyped-call]
-    try:
-        while True:
-            with contextlib.suppress(queue.Empty):
-                item = inbox.get(timeout=_TICK)
-                while True:  # every event that arrived, in order, before any outcome
-                    event = None if item is _DONE else _event(item)
+
+    def finished(key: str) -> RemoteOutcome | None:
+        """The outcome of a finished task; None when its run was submitted again."""
+        if key not in in_flight:  # a second notice of the same task
+            return None
+        fut, run_id = in_flight.pop(key)
+        try:
+            return outcome(run_id, fut.result())
+        except VibError as e:
+            return RemoteOutcome(run_id, "failed", None, str(e), _time.perf_counter() - t0[run_id])
+        except Exception as e:  # noqa: BLE001 - worker died (KilledWorker), task lost, or a bug
+            if run_id not in retried:  # Dask gave the task up (its worker or inputs were lost): once more
+                _log.warning("run %s lost on the Dask cluster (%s: %s); submitting it again",
+                             run_id[:12], type(e).__name__, e)
+                retried.add(run_id)
+                try:
+                    again = _scatter(client, {f"vib-blob-{k}": v for k, v in prepared[run_id].blobs.items()})
+                except StudyError as e2:
+                    e = e2
+                else:
+                    scattered.update({k.removeprefix("vib-blob-"): f for k, f in again.items()})
+                    submit(run_id)
+                    return None
+            return RemoteOutcome(run_id, "failed", None, f"Dask worker failed: {type(e).__name__}: {e}",
+                                 _time.perf_counter() - t0[run_id])
+
+    def drain(block: bool) -> Iterator[RemoteOutcome]:
+        """Hand on every event that arrived, in order; yield the outcomes of finished tasks."""
+        try:
+            kind, item = inbox.get(timeout=_TICK) if block else inbox.get_nowait()
+            while True:
+                if kind == "event":
+                    event = _event(item)
                     if event is not None and on_progress is not None:
                         on_progress(event)
-                    item = inbox.get_nowait()
-            if on_tick is not None:
-                on_tick()
-            if pending.is_empty():  # type: ignore[no-untyped-call]
-                break
-            ready = pending.next_batch(block=False) if pending.has_ready() else ()  # type: ignore[no-untyped-call]
-            for fut in ready:
-                run_id = keys[fut.key]
-                try:
-                    status, summary, error = _collect(prepared[run_id], fut.result())
-                except VibError as e:
-                    status, summary, error = "failed", None, str(e)
-                except Exception as e:  # noqa: BLE001 - worker died (KilledWorker), task lost, or a bug
-                    if run_id not in retried:  # Dask gave the task up (its worker or inputs were lost): once more
-                        _log.warning("run %s lost on the Dask cluster (%s: %s); submitting it again",
-                                     run_id[:12], type(e).__name__, e)
-                        retried.add(run_id)
-                        try:
-                            again = _scatter(client, {f"vib-blob-{k}": v for k, v in prepared[run_id].blobs.items()})
-                            scattered.update({k.removeprefix("vib-blob-"): f for k, f in again.items()})
-                            pending.add(submit(run_id))  # type: ignore[no-untyped-call]
-                            continue
-                        except StudyError as e2:
-                            e = e2
-                    status, summary, error = "failed", None, f"Dask worker failed: {type(e).__name__}: {e}"
-                yield RemoteOutcome(run_id, status, summary, error, _time.perf_counter() - t0[run_id])
+                elif (done := finished(item)) is not None:
+                    yield done
+                kind, item = inbox.get_nowait()
+        except queue.Empty:
+            pass
+        if on_tick is not None:
+            on_tick()
+
+    try:
+        # each run is submitted as soon as it is prepared: the workers start while the
+        # client prepares the rest; each distinct blob travels once, before the first run
+        # that needs it (to every worker: a worker lost later takes no input with it)
+        for spec in runs:
+            run_id = spec["run_id"]
+            try:
+                started = _time.perf_counter()
+                prepared[run_id] = replace(prepare_job(**spec, cache=cache), seconds=_time.perf_counter() - started)
+            except VibError as e:
+                yield RemoteOutcome(run_id, "failed", None, str(e), 0.0)
+                continue
+            ship(prepared[run_id].blobs)
+            t0[run_id] = _time.perf_counter()
+            submit(run_id)
+            if on_start is not None:
+                on_start(run_id)
+            yield from drain(block=False)
+        while in_flight:
+            yield from drain(block=True)
     finally:
         if topic is not None:
             with contextlib.suppress(Exception):  # the client may be closing already
@@ -884,8 +957,8 @@ def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | Non
                 memory_limit_mb: int | None, topic: str | None = None) -> dict[str, Any]:
     """Run one job on a worker; never raises.
 
-    Returns ``{"status": "ok", "files": {name: bytes}, "root": ..., "logs": [...]}`` or
-    ``{"status": "failed", "error": message, ...}``. The private temp folder is removed.
+    Returns ``{"status": "ok", "files": {name: bytes}, "root": ..., "logs": [...], "timing": {...}}``
+    or ``{"status": "failed", "error": message, ...}``. The private temp folder is removed.
     With a ``topic``, the run's start and simulated time are sent to the client as Dask
     events on it (:class:`ProgressEvent`).
     """
@@ -895,20 +968,27 @@ def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | Non
     logging.getLogger().addHandler(capture)
     temp = Path(tempfile.mkdtemp(prefix=f"vib-job-{job.run_id[:12]}-"))
     root = temp / "in"
-    reply: dict[str, Any] = {"root": str(root)}
+    timing: dict[str, float] = {}
+    reply: dict[str, Any] = {"root": str(root), "timing": timing}
     try:
         diff = _differences(dict(job.environment), environment())
         if diff:
             reply.update(status="failed", error=f"Dask worker environment differs from the client's: {', '.join(diff)}")
             return reply
+        clock = _time.perf_counter()
         _materialise(job, blobs, root)
+        timing["inputs"] = _time.perf_counter() - clock
         out = temp / "run"
         _allow_children()
         tracker = new_tracker()  # the child's simulated time, read by the reporter
+        clock = _time.perf_counter()
         with _Reporter(topic, job.run_id, tracker):
             run_isolated(_run_in_child, job, str(root), str(out), timeout=timeout, memory_limit_mb=memory_limit_mb,
                          progress_tracker=tracker)
+        timing["run"] = _time.perf_counter() - clock
+        clock = _time.perf_counter()
         files = {p.name: p.read_bytes() for p in sorted(out.iterdir()) if p.is_file() and not p.name.startswith(".")}
+        timing["results"] = _time.perf_counter() - clock
         reply.update(status="ok", files=files)
     except VibError as e:
         reply.update(status="failed", error=str(e))
