@@ -491,3 +491,33 @@ def test_compare_on_a_local_cluster_file(tmp_path, build_dir, capsys) -> None:
     _assert_identical(local, out)
     assert main(["compare", *map(str, manifests), "--out", str(out), "--cluster", "c.txt", "--quiet"]) == 2
     assert "--cluster c.txt: expected a YAML cluster file (.yaml or .yml)" in capsys.readouterr().err
+
+
+def test_the_progress_line_follows_worker_reports() -> None:
+    """``_Progress.reported``: a start, time updates, a retry's new attempt, late reports ignored."""
+    from vib.cluster import ProgressEvent
+    from vib.study import PlannedRun, RunOutcome, RunSpec, _Progress
+
+    runs = [PlannedRun(RunSpec(f"{name}.yaml"), name * 8, f"/out/{name}", name, "calm") for name in ("a", "b")]
+    progress = _Progress(2, quiet=True)
+    a, b = (r.run_id for r in runs)
+    nan = math.nan
+    progress.reported(runs[0], ProgressEvent(a, "1", "worker0", nan))
+    assert progress.snapshot()["running"] == 1
+    assert math.isnan(progress.snapshot()["times"][a])
+    progress.reported(runs[0], ProgressEvent(a, "1", "worker0", 12.0))
+    progress.reported(runs[1], ProgressEvent(b, "2", "worker1", nan))
+    assert progress.snapshot()["running"] == 2
+    assert progress.snapshot()["times"][a] == 12.0
+    # worker0 died; Dask starts run a again on worker1: a new attempt, from "starting"
+    progress.reported(runs[0], ProgressEvent(a, "3", "worker1", nan))
+    progress.reported(runs[0], ProgressEvent(a, "1", "worker0", 13.0))  # the dead attempt's last report
+    assert math.isnan(progress.snapshot()["times"][a])
+    progress.reported(runs[0], ProgressEvent(a, "3", "worker1", 5.0))
+    assert progress.snapshot()["times"][a] == 5.0
+    progress.update(RunOutcome(runs[0], "ok"))
+    progress.reported(runs[0], ProgressEvent(a, "3", "worker1", 59.0))  # arrives after the outcome
+    snapshot = progress.snapshot()
+    assert (snapshot["done"], snapshot["running"], snapshot["failed"], list(snapshot["times"])) == (1, 1, 0, [b])
+    progress.update(RunOutcome(runs[1], "failed", error="boom"))
+    assert progress.snapshot() == {"done": 2, "running": 0, "failed": 1, "times": {}}
