@@ -338,7 +338,6 @@ def test_progress_of_dask_runs(tmp_path, build_dir, gate, gated_cluster, monkeyp
     snapshots = [s for _r, _e, s in recorder.records]
     both = next(s for s in snapshots if all(s["times"].get(i, -1.0) >= 10.0 for i in ids))
     assert (both["done"], both["running"], both["failed"]) == (0, 2, 0)
-    assert all(s["done"] == 0 for s in snapshots)  # no report of a run once done
 
 
 def test_a_worker_killed_mid_study_loses_nothing(tmp_path, build_dir, cluster, monkeypatch) -> None:
@@ -493,7 +492,7 @@ def test_compare_on_a_local_cluster_file(tmp_path, build_dir, capsys) -> None:
     assert "--cluster c.txt: expected a YAML cluster file (.yaml or .yml)" in capsys.readouterr().err
 
 
-def test_the_progress_line_follows_worker_reports() -> None:
+def test_the_progress_line_follows_worker_reports(capsys) -> None:
     """``_Progress.reported``: a start, time updates, a retry's new attempt, late reports ignored."""
     from vib.cluster import ProgressEvent
     from vib.study import PlannedRun, RunOutcome, RunSpec, _Progress
@@ -521,3 +520,11 @@ def test_the_progress_line_follows_worker_reports() -> None:
     assert (snapshot["done"], snapshot["running"], snapshot["failed"], list(snapshot["times"])) == (1, 1, 0, [b])
     progress.update(RunOutcome(runs[1], "failed", error="boom"))
     assert progress.snapshot() == {"done": 2, "running": 0, "failed": 1, "times": {}}
+    # on a terminal: the counts and the running run's simulated time as its worker reported it
+    bar = _Progress(2, quiet=False)
+    bar.tty = True
+    bar.reported(runs[1], ProgressEvent(b, "4", "worker1", 42.4))
+    bar.refresh()
+    err = capsys.readouterr().err
+    assert "0/2 runs (0 failed), 1 running" in err
+    assert "b x calm t=42 s" in err

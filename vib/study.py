@@ -562,8 +562,8 @@ class _Progress:
         for label, tracker in list(self.running.values())[:3]:
             t = getattr(tracker, "time", math.nan)
             now.append(f"{label[:28]} starting" if math.isnan(t) else f"{label[:28]} t={t:.0f} s")
-        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs, {len(self.running)} running "
-                         f"({self.failed} failed), {_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:80]:<80}")
+        sys.stderr.write(f"\r[{bar}] {self.done}/{self.total} runs ({self.failed} failed), {len(self.running)} "
+                         f"running, {_time.perf_counter() - self.t0:.0f} s | {'; '.join(now)[:80]:<80}")
         sys.stderr.flush()
 
     def interrupted(self) -> None:
