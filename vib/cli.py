@@ -398,6 +398,8 @@ _LAZY_COMMANDS = {
                "write an HTML report with figures for a study or a run folder"),
     "export-ssp": ("vib.ssp", "add_ssp_parser",
                    "write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)"),
+    "optimize": ("vib.optimize", "add_optimize_parser",
+                 "size an architecture: optimise parameters and variants for objectives"),
 }
 
 

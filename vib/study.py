@@ -432,6 +432,29 @@ def plan_study(
     return plan
 
 
+def plan_runs(specs: Sequence[RunSpec], out_dir: str | Path, cache: dict[Any, Any] | None = None) -> list[PlannedRun]:
+    """Plan given run specifications (one :class:`PlannedRun` each, in order, duplicates kept).
+
+    :func:`plan_study` plans a cartesian product; an optimiser (:mod:`vib.optimize`) proposes
+    arbitrary points and plans them here, with the same content addresses and run folders.
+    ``cache`` (kept by the caller across calls) holds each manifest's architecture and FMU
+    information, so that later batches load nothing.
+
+    Raises
+    ------
+    VibError
+        The first spec that cannot be planned (a bad manifest, a parameter the FMUs refuse).
+    """
+    out = Path(out_dir)
+    cache = {} if cache is None else cache
+    plan = []
+    for spec in specs:
+        run_id, arch_name, prof_name = _run_id(spec, cache)
+        folder = out / "runs" / f"{_slug(f'{arch_name}-{prof_name}')[:60]}-{run_id[:12]}"
+        plan.append(PlannedRun(spec, run_id, str(folder), arch_name, prof_name))
+    return plan
+
+
 def _slug(text: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in text).strip("_")
 
