@@ -555,7 +555,7 @@ def load_problem(
                 check_sets(arch, infos, bounds)
             except StudyError as e:
                 for line in str(e).splitlines():  # "--set k=v: why" -> "--vary k=lo:hi: why"
-                    line = re.sub(r"^--set [^:]*: ", lambda _m, v=var: f"--vary {v.text}: ", line)
+                    line = re.sub(r"^--set [^:]*: ", f"--vary {var.text}: ".replace("\\", "\\\\"), line)
                     if line not in seen_problem:
                         seen_problem.add(line)
                         problems.append(line)
@@ -695,6 +695,7 @@ class _Evaluator:
         self.cache: dict[Any, Any] = {}
         self.by_run: dict[str, dict[str, Any]] = {}  # run id -> outcome record
         self.planned: dict[str, Any] = {}  # run id -> PlannedRun (every distinct run)
+        self.phase = "search"  # "polish" once DE's compass-search refinement starts
 
     def design(self, genome: Array) -> dict[str, Any]:
         return {v.name: v.decode(float(g)) for v, g in zip(self.problem.variables, genome, strict=True)}
@@ -714,7 +715,7 @@ class _Evaluator:
             slots = dict(p.fixed) | {v.name: str(design[v.name]) for v in p.variables if v.kind == "slot"}
             base = tuple(sorted(slots.items()))
             entry: dict[str, Any] = {"evaluation": len(self.history) + len(entries), "generation": generation,
-                                     "design": design}
+                                     "phase": self.phase, "design": design}
             entries.append(entry)
             why = p.space.infeasible(slots) if p.space is not None else None
             if why is not None:
@@ -796,24 +797,32 @@ def _better(f_a: float, cv_a: float, f_b: float, cv_b: float) -> bool:
 
 def _differential_evolution(evaluate: Callable[[Array, int], tuple[Array, Array]], low: Array, high: Array,
                             population: int, generations: int, rng: np.random.Generator,
-                            tol: float, decode: Callable[[Array], Any]) -> str:
+                            tol: float, decode: Callable[[Array], Any]) -> tuple[str, Array, float, float, int]:
     """DE/best/1/bin (Storn & Price 1997) with dither F ~ U(0.5, 1) per generation and CR 0.7
     (scipy's defaults), Deb's feasibility rules for selection, out-of-bounds trial coordinates
-    redrawn uniformly (as scipy does). Returns why it stopped."""
+    redrawn uniformly (as scipy does).
+
+    Returns why it stopped, the best member (genome, objective, violation) and the last
+    generation's number."""
     d = len(low)
     pop = _latin_hypercube(population, low, high, rng)
     F, CV = evaluate(pop, 0)
     f = F[:, 0]
-    for g in range(1, generations):
-        feasible = CV == 0.0
-        if feasible.all() and np.isfinite(f).all() and float(np.std(f)) <= tol * abs(float(np.mean(f))):
-            return "converged"
-        if len({json.dumps(decode(x), sort_keys=True) for x in pop}) == 1:
-            return "converged"
+
+    def best_member() -> int:
         best = 0
         for i in range(1, population):
             if _better(f[i], CV[i], f[best], CV[best]) and not (f[i] == f[best] and CV[i] == CV[best]):
                 best = i
+        return best
+
+    for g in range(1, generations):
+        feasible = CV == 0.0
+        if (feasible.all() and np.isfinite(f).all() and float(np.std(f)) <= tol * abs(float(np.mean(f)))) or \
+                len({json.dumps(decode(x), sort_keys=True) for x in pop}) == 1:
+            b = best_member()
+            return "converged", pop[b].copy(), float(f[b]), float(CV[b]), g - 1
+        best = best_member()
         scale = rng.uniform(0.5, 1.0)
         trials = np.empty_like(pop)
         for i in range(population):
@@ -829,7 +838,59 @@ def _differential_evolution(evaluate: Callable[[Array, int], tuple[Array, Array]
         for i in range(population):
             if _better(Ft[i, 0], CVt[i], f[i], CV[i]):
                 pop[i], f[i], CV[i] = trials[i], Ft[i, 0], CVt[i]
-    return "generations"
+    b = best_member()
+    return "generations", pop[b].copy(), float(f[b]), float(CV[b]), generations - 1
+
+
+def _polish(evaluate: Callable[[Array, int], tuple[Array, Array]], x: Array, f: float, cv: float,
+            variables: Sequence[Variable], first_generation: int, tol_x: float, iterations: int) -> str:
+    """Refine the best design by a compass (pattern) search (Kolda, Lewis & Torczon 2003, §3).
+
+    Each iteration polls, as one batch, ``x ± step`` along every real coordinate and ``x ± 1``
+    along every integer one (slots are left as they are), and moves to the best poll by
+    Deb's rules; without improvement the real steps halve. It starts at a tenth of each
+    range and stops once every step is below ``tol_x`` times its range (or after
+    ``iterations`` batches). This does the job of scipy's final polish (L-BFGS-B there),
+    without gradients, in parallel batches, and lands on an active constraint from the
+    feasible side. Returns why it stopped."""
+    real = [j for j, v in enumerate(variables) if v.kind == "real"]
+    integer = [j for j, v in enumerate(variables) if v.kind == "integer"]
+    if not real and not integer:
+        return "nothing to polish"
+    span = np.array([v.high - v.low for v in variables])
+    step = 0.1 * span
+    x = x.copy()
+    for j in integer:  # the cell centre: the design's value
+        x[j] = float(variables[j].decode(float(x[j])))
+    for k in range(iterations):
+        polls = []
+        for j in real:
+            for sign in (1.0, -1.0):
+                p = x.copy()
+                p[j] = min(max(x[j] + sign * step[j], variables[j].low), variables[j].high)
+                if p[j] != x[j]:
+                    polls.append(p)
+        for j in integer:
+            for sign in (1.0, -1.0):
+                p = x.copy()
+                p[j] = x[j] + sign
+                if variables[j].low <= p[j] <= variables[j].high:
+                    polls.append(p)
+        if not polls:
+            return "step"
+        F, CV = evaluate(np.array(polls), first_generation + k)
+        best = None
+        for i in range(len(polls)):
+            improves = _better(F[i, 0], CV[i], f, cv) and not (F[i, 0] == f and CV[i] == cv)
+            if improves and (best is None or _better(F[i, 0], CV[i], F[best, 0], CV[best])):
+                best = i
+        if best is not None:
+            x, f, cv = polls[best], float(F[best, 0]), float(CV[best])
+            continue
+        if not real or all(step[j] < tol_x * span[j] for j in real):
+            return "step"
+        step[real] *= 0.5
+    return "iterations"
 
 
 def _dominates(fa: Array, cva: float, fb: Array, cvb: float) -> bool:
@@ -967,6 +1028,12 @@ def _optimize_lock(out: Path) -> Iterator[None]:
         os.close(fd)
 
 
+#: The compass search's end: every real step below this fraction of its variable's range.
+POLISH_TOL = 1e-3
+#: The compass search's most batches.
+POLISH_ITERATIONS = 30
+
+
 def default_population(problem: Problem) -> int:
     """8, or 4 per variable when there are more than 2 (even, for NSGA-II's pairs)."""
     n = max(8, 4 * len(problem.variables))
@@ -982,6 +1049,7 @@ def optimize(
     max_evaluations: int | None = None,
     seed: int = 0,
     tol: float = 1e-6,
+    polish: bool = True,
     workers: int | None = None,
     scheduler: str | None = None,
     timeout: float | str | None = "auto",
@@ -1009,6 +1077,8 @@ def optimize(
     tol
         DE stops when every member is feasible and the objective's standard deviation is
         at most ``tol`` times its mean's magnitude, or when all members are one design.
+    polish
+        With one objective, refine DE's best design by a compass search (:func:`_polish`).
     force
         Replace an ``optimization.json`` that describes another problem (finished runs are
         reused either way: they are content-addressed).
@@ -1039,7 +1109,8 @@ def optimize(
     out = Path(out_dir)
     check_writable_folder(out, "optimisation folder")
     out.mkdir(parents=True, exist_ok=True)
-    algorithm = {"name": "nsga2" if multi else "differential_evolution", "population": pop_size, "seed": seed}
+    algorithm = {"name": "nsga2" if multi else "differential_evolution", "population": pop_size, "seed": seed,
+                 "polish": polish and not multi}
     described = problem.describe() | {"algorithm": algorithm}
     identity = hashlib.sha256(json.dumps(described, sort_keys=True).encode()).hexdigest()
     previous = out / RESULT_NAME
@@ -1090,8 +1161,12 @@ def optimize(
             if multi:
                 stopped = _nsga2(evaluate, low, high, pop_size, generations, rng)
             else:
-                stopped = _differential_evolution(evaluate, low, high, pop_size, generations, rng, tol,
-                                                  evaluator.design)
+                stopped, x, f, cv, last = _differential_evolution(evaluate, low, high, pop_size, generations, rng,
+                                                                  tol, evaluator.design)
+                if polish and math.isfinite(f):
+                    evaluator.phase = "polish"
+                    stopped += ", polish: " + _polish(evaluate, x, f, cv, problem.variables, last + 1,
+                                                      POLISH_TOL, POLISH_ITERATIONS)
         except _BudgetSpent:
             stopped = "max_evaluations"
         write(stopped)
@@ -1174,6 +1249,8 @@ def add_optimize_parser(sub: Any) -> None:
                    help="stop after N evaluations (a rerun with a larger N goes on)")
     p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
     p.add_argument("--tol", type=float, default=1e-6, help="DE convergence: relative spread of the objective")
+    p.add_argument("--no-polish", action="store_true",
+                   help="one objective: skip the compass-search refinement of DE's best design")
     p.add_argument("--workers", type=_workers, default=None, help="local runs at a time (default: cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS|FILE",
                    help="Dask scheduler: tcp://host:8786 or its scheduler.json (docs/cluster.md)")
@@ -1197,7 +1274,8 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
         print(json.dumps(problem.describe(), indent=2))
         return 0
     result = optimize(problem, args.out, population=args.population, generations=args.generations,
-                      max_evaluations=args.max_evaluations, seed=args.seed, tol=args.tol, workers=args.workers,
+                      max_evaluations=args.max_evaluations, seed=args.seed, tol=args.tol,
+                      polish=not args.no_polish, workers=args.workers,
                       scheduler=args.scheduler, timeout=args.timeout, memory_limit_mb=args.memory_limit,
                       force=args.force, quiet=args.quiet or args.json)
     data = result.data
