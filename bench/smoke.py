@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
-SCRIPTS = ("criteria_bench.py", "overhead.py", "peers.py", "mission.py", "study_throughput.py")
+SCRIPTS = ("criteria_bench.py", "overhead.py", "peers.py", "mission.py", "study_throughput.py", "optimize_bench.py")
 
 
 def main() -> int:

@@ -31,6 +31,7 @@ from conformance_fmus import _SI, Spec, Var, build
 from vib.cli import main
 from vib.errors import StudyError
 from vib.optimize import load_problem, optimize, parse_constraint, parse_quantity, parse_variable
+from vib.optimize_report import CONVERGENCE_PNG, PARETO_PNG, html_section
 
 SIZING = Spec(
     name="Sizing",
@@ -120,6 +121,7 @@ def single(sizing: Path, tmp_path_factory: pytest.TempPathFactory) -> dict:
             "full_stamps": full_stamps, "again": again}
 
 
+@pytest.mark.slow
 def test_constrained_mixed_integer_optimum_is_found(single: dict) -> None:
     full = single["full"]
     assert full["algorithm"]["name"] == "differential_evolution"
@@ -150,6 +152,7 @@ def test_constrained_mixed_integer_optimum_is_found(single: dict) -> None:
     assert best["objectives"][0] <= grid + 1e-9
 
 
+@pytest.mark.slow
 def test_a_killed_then_budgeted_optimisation_resumes_and_repeats_nothing(single: dict) -> None:
     killed, partial, full = single["killed"], single["partial"], single["full"]
     assert killed["code"] == 128 + signal.SIGTERM, killed["err"]
@@ -180,9 +183,24 @@ def test_a_killed_then_budgeted_optimisation_resumes_and_repeats_nothing(single:
     assert len(rows) == 1 + full["distinct_runs"]
 
 
+@pytest.mark.slow
+def test_report_section_shows_the_chosen_design(single: dict, tmp_path: Path) -> None:
+    section = html_section(single["out"], tmp_path)
+    best = single["full"]["best"]
+    assert "<h3>Chosen design</h3>" in section
+    # q.x, q.n, the objective and the constraint's left side in kW, the run id
+    assert f"<td>{best['design']['q.x']:.6g}</td><td>3</td><td>{best['objectives'][0] / 1e3:.6g}</td>" in section
+    assert f"<td>{best['run_id'][:12]}</td>" in section
+    assert "subject to lin.peak &lt;= 0.7 kW" in section
+    assert (tmp_path / CONVERGENCE_PNG).is_file()
+    assert not (tmp_path / PARETO_PNG).exists()  # one objective: no front
+    assert html_section(tmp_path, tmp_path) == ""  # not an optimisation folder
+
+
 # --- categorical slots of a design space ------------------------------------------------
 
 
+@pytest.mark.slow
 def test_slot_variants_are_categorical_variables(sizing: Path, tmp_path: Path) -> None:
     fmu = Path(sizing.read_text().split("fmu: ")[1].split("}")[0])
     for variant, y in (("tight", 1.0), ("loose", 0.0), ("odd", 0.5)):
@@ -209,6 +227,7 @@ def test_slot_variants_are_categorical_variables(sizing: Path, tmp_path: Path) -
 # --- several objectives: the Pareto front ------------------------------------------------
 
 
+@pytest.mark.slow
 def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "opt"
     code = main(["optimize", str(sizing), "--vary", "q.x=0:3", "--objective", "a.average",
@@ -241,6 +260,13 @@ def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, c
         dominated = any(all(o <= v for o, v in zip(g["objectives"], h["objectives"], strict=True))
                         and g["objectives"] != h["objectives"] for g in ok)
         assert dominated is (h["run_id"] not in {p["run_id"] for p in pareto})
+    # the report's section: the Pareto table (one row per design) and both figures
+    section = html_section(out, tmp_path / "report")
+    assert "<h3>Pareto set (" in section
+    assert section.count("<tr>") == 1 + len(pareto)
+    for png in (CONVERGENCE_PNG, PARETO_PNG):
+        assert f'src="{png}"' in section
+        assert (tmp_path / "report" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 # --- bad input: one message, exit 2, nothing run ------------------------------------------

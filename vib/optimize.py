@@ -1013,7 +1013,11 @@ def _nsga2(evaluate: Callable[[Array, int], tuple[Array, Array]], low: Array, hi
 @contextmanager
 def _optimize_lock(out: Path) -> Iterator[None]:
     """One optimisation at a time per folder (the study lock is taken per batch)."""
-    import fcntl
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not a POSIX system: no locking
+        yield
+        return
 
     path = out / ".vib-optimize.lock"
     fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
@@ -1102,6 +1106,9 @@ def optimize(
     pop_size += pop_size % 2 if multi else 0
     if generations < 1:
         msg = f"--generations {generations}: at least 1"
+        raise StudyError(msg)
+    if seed < 0:
+        msg = f"--seed {seed}: expected a whole number >= 0"
         raise StudyError(msg)
     if not problem.variables:
         msg = "nothing to vary: give --vary component.parameter=LO:HI (or a --space with several variants)"
