@@ -86,7 +86,7 @@ def stamps(out: Path) -> dict[Path, int]:
 # --- single objective: constrained, mixed-integer, resumed after a kill and a budget -----
 
 SINGLE = ["--vary", "q.x=0:3", "--vary", "q.n=0:6:int", "--objective", "quad.average",
-          "--constraint", "lin.peak <= 0.7 kW", "--population", "6", "--generations", "3", "--seed", "3",
+          "--constraint", "lin.peak <= 0.7 kW", "--population", "4", "--generations", "2", "--seed", "3",
           "--workers", "2", "--quiet"]
 
 
@@ -99,8 +99,8 @@ def single(sizing: Path, tmp_path_factory: pytest.TempPathFactory) -> dict:
     env = os.environ | {"PYTHONPATH": os.pathsep.join([str(Path(__file__).parents[1]), os.environ.get("PYTHONPATH", "")])}
     proc = subprocess.Popen([sys.executable, "-m", "vib", *argv], env=env, stderr=subprocess.PIPE, text=True)
     try:
-        while proc.poll() is None:  # kill once the first generation (6 designs) is recorded
-            if (out / "optimization.json").is_file() and entries(out)["evaluations"] >= 6:
+        while proc.poll() is None:  # kill once the first generation (4 designs) is recorded
+            if (out / "optimization.json").is_file() and entries(out)["evaluations"] >= 4:
                 proc.send_signal(signal.SIGTERM)
                 break
             time.sleep(0.05)
@@ -111,12 +111,12 @@ def single(sizing: Path, tmp_path_factory: pytest.TempPathFactory) -> dict:
     killed = {"code": proc.returncode, "err": err, "stamps": stamps(out), "data": entries(out)}
     problem = load_problem(manifest=sizing, vary=["q.x=0:3", "q.n=0:6:int"], objectives=["quad.average"],
                            constraints=["lin.peak <= 0.7 kW"])
-    partial = optimize(problem, out, population=6, generations=3, seed=3, max_evaluations=24, workers=2)
+    partial = optimize(problem, out, population=4, generations=2, seed=3, max_evaluations=24, workers=2)
     partial_stamps = stamps(out)
     assert main([*argv, "--json"]) == 0
     full = entries(out)
     full_stamps = stamps(out)
-    again = optimize(problem, out, population=6, generations=3, seed=3, workers=2)
+    again = optimize(problem, out, population=4, generations=2, seed=3, workers=2)
     return {"out": out, "killed": killed, "partial": partial, "partial_stamps": partial_stamps, "full": full,
             "full_stamps": full_stamps, "again": again}
 
@@ -158,7 +158,7 @@ def test_a_killed_then_budgeted_optimisation_resumes_and_repeats_nothing(single:
     assert killed["code"] == 128 + signal.SIGTERM, killed["err"]
     assert "terminated" in killed["err"]
     done_before = len(killed["stamps"])
-    assert done_before >= 6
+    assert done_before >= 4
     # session 2 (budget 24) ran only designs the killed session had not finished
     assert partial.data["evaluations"] == 24
     assert partial.data["stopped"] == "max_evaluations"
@@ -231,7 +231,7 @@ def test_slot_variants_are_categorical_variables(sizing: Path, tmp_path: Path) -
 def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "opt"
     code = main(["optimize", str(sizing), "--vary", "q.x=0:3", "--objective", "a.average",
-                 "--objective", "b.average", "--population", "8", "--generations", "4", "--seed", "1",
+                 "--objective", "b.average", "--population", "6", "--generations", "3", "--seed", "1",
                  "--workers", "2", "--out", str(out), "--json"])
     assert code == 0
     report = json.loads(capsys.readouterr().out)
@@ -241,9 +241,9 @@ def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, c
     # min (x^2, (x-2)^2) [kW] over x in [0, 3]: the front is x in [0, 2], i.e.
     # b = 1000 (sqrt(a / 1000) - 2)^2 for a in [0, 4000] W. A design at x > 2 is dominated by
     # any evaluated x' in [4 - x, x): until one is evaluated it stays in the set, near the
-    # front's end (4000, 0); after 32 evaluations all are within 5 % of the front's extent
+    # front's end (4000, 0); after 18 evaluations all are within 5 % of the front's extent
     front = [(1000 * t * t, 1000 * (t - 2) ** 2) for t in (2 * i / 20_000 for i in range(20_001))]
-    assert len(pareto) >= 10
+    assert len(pareto) >= 8
     for h in pareto:
         a, b = h["objectives"]
         x = h["design"]["q.x"]

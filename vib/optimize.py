@@ -509,6 +509,9 @@ def load_problem(
                                 f"'{var.name}' (variants: {', '.join(ds.slots[var.name])})")
                 continue
             allowed[var.name] = list(var.choices)
+        # a slot given one variant is fixed, not a variable
+        variables = [v for v in variables if not (v.kind == "slot" and len(allowed.get(v.name, ())) == 1
+                                                  and v.name in ds.slots)]
         slot_vars = {v.name for v in variables if v.kind == "slot"}
         # a slot not named in --vary is varied over all its variants (fixed if it has one)
         for slot, choices in allowed.items():
@@ -846,9 +849,10 @@ def _polish(evaluate: Callable[[Array, int], tuple[Array, Array]], x: Array, f: 
             variables: Sequence[Variable], first_generation: int, tol_x: float, iterations: int) -> str:
     """Refine the best design by a compass (pattern) search (Kolda, Lewis & Torczon 2003, §3).
 
-    Each iteration polls, as one batch, ``x ± step`` along every real coordinate and ``x ± 1``
-    along every integer one (slots are left as they are), and moves to the best poll by
-    Deb's rules; without improvement the real steps halve. It starts at a tenth of each
+    Each iteration polls, as one batch, ``x ± step`` along every real coordinate, and moves
+    to the best poll by Deb's rules; when none improves, a second batch polls ``x ± 1`` along
+    every integer coordinate (slots are left as they are); when that fails too, the real
+    steps halve. It starts at a tenth of each
     range and stops once every step is below ``tol_x`` times its range (or after
     ``iterations`` batches). This does the job of scipy's final polish (L-BFGS-B there),
     without gradients, in parallel batches, and lands on an active constraint from the
@@ -862,30 +866,34 @@ def _polish(evaluate: Callable[[Array, int], tuple[Array, Array]], x: Array, f: 
     x = x.copy()
     for j in integer:  # the cell centre: the design's value
         x[j] = float(variables[j].decode(float(x[j])))
-    for k in range(iterations):
-        polls = []
-        for j in real:
-            for sign in (1.0, -1.0):
-                p = x.copy()
-                p[j] = min(max(x[j] + sign * step[j], variables[j].low), variables[j].high)
-                if p[j] != x[j]:
-                    polls.append(p)
-        for j in integer:
-            for sign in (1.0, -1.0):
-                p = x.copy()
-                p[j] = x[j] + sign
-                if variables[j].low <= p[j] <= variables[j].high:
-                    polls.append(p)
-        if not polls:
-            return "step"
-        F, CV = evaluate(np.array(polls), first_generation + k)
-        best = None
-        for i in range(len(polls)):
-            improves = _better(F[i, 0], CV[i], f, cv) and not (F[i, 0] == f and CV[i] == cv)
-            if improves and (best is None or _better(F[i, 0], CV[i], F[best, 0], CV[best])):
-                best = i
-        if best is not None:
-            x, f, cv = polls[best], float(F[best, 0]), float(CV[best])
+    batch = first_generation
+    for _ in range(iterations):
+        moved = False
+        for coords in (real, integer):  # integers are polled only when the real polls fail
+            polls = []
+            for j in coords:
+                for sign in (1.0, -1.0):
+                    p = x.copy()
+                    if variables[j].kind == "real":
+                        p[j] = min(max(x[j] + sign * step[j], variables[j].low), variables[j].high)
+                    else:
+                        p[j] = x[j] + sign
+                    if p[j] != x[j] and variables[j].low <= p[j] <= variables[j].high:
+                        polls.append(p)
+            if not polls:
+                continue
+            F, CV = evaluate(np.array(polls), batch)
+            batch += 1
+            best = None
+            for i in range(len(polls)):
+                improves = _better(F[i, 0], CV[i], f, cv) and not (F[i, 0] == f and CV[i] == cv)
+                if improves and (best is None or _better(F[i, 0], CV[i], F[best, 0], CV[best])):
+                    best = i
+            if best is not None:
+                x, f, cv = polls[best], float(F[best, 0]), float(CV[best])
+                moved = True
+                break
+        if moved:
             continue
         if not real or all(step[j] < tol_x * span[j] for j in real):
             return "step"
