@@ -30,6 +30,7 @@ STAGE = {
     "isolation": 13,
     "cluster": 13.5,  # Dask runs: isolation on workers, used by study
     "study": 14, "check": 14,
+    "optimize": 14.5, "optimize_report": 14.5,  # optimisation over study runs; its report section
     "testing": 15, "report": 15,
     "cli": 16,
     "__main__": 17,

@@ -1235,10 +1235,46 @@ def _result_data(problem: Problem, history: list[dict[str, Any]], described: dic
 # Command line (a lazy subcommand of vib.cli)
 
 
-def add_optimize_parser(sub: Any) -> None:
-    """Add ``vib optimize`` to the CLI's subparsers."""
-    from vib.cli import MIN_MEMORY_MB, TIMEOUT_HELP, _megabytes, _timeout, _workers
+#: The least --memory-limit [MB] (vib.cli.MIN_MEMORY_MB; not imported: cli is a later stage).
+MIN_MEMORY_MB = 64
 
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        msg = f"expected a whole number (got {text!r})"
+        raise argparse.ArgumentTypeError(msg) from None
+    if value < 1:
+        msg = f"must be at least 1 (got {text})"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def _seconds_or_auto(text: str) -> float | str | None:
+    word = text.strip().lower()
+    if word in ("auto", "none"):
+        return None if word == "none" else "auto"
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        msg = f"expected a positive number of seconds, 'auto' or 'none' (got {text!r})"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def _megabytes(text: str) -> int:
+    value = _count(text)
+    if value < MIN_MEMORY_MB:
+        msg = f"must be at least {MIN_MEMORY_MB} MB (got {text}): loading the FMUs' and vib's libraries takes several MB"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
+def add_optimize_parser(sub: Any) -> None:
+    """Add ``vib optimize`` to the CLI's subparsers (a lazy command of :mod:`vib.cli`)."""
     p = sub.add_parser(
         "optimize", help="size an architecture: optimise parameters and variants for objectives",
         description="Vary component parameters (--vary comp.param=LO:HI[:int]) and design-space slots "
@@ -1257,19 +1293,21 @@ def add_optimize_parser(sub: Any) -> None:
     p.add_argument("--constraint", action="append", default=[], metavar="'KEY<=VALUE UNIT'",
                    help="e.g. 'bus_1.peak <= 120 kW' (repeatable)")
     p.add_argument("--out", type=Path, default=Path("optimization"), help="output folder (default: optimization)")
-    p.add_argument("--population", type=_workers, default=None, metavar="N",
+    p.add_argument("--population", type=_count, default=None, metavar="N",
                    help="designs per generation (default: max(8, 4 per variable))")
-    p.add_argument("--generations", type=_workers, default=20, metavar="N", help="generations at most (default 20)")
-    p.add_argument("--max-evaluations", type=_workers, default=None, metavar="N",
+    p.add_argument("--generations", type=_count, default=20, metavar="N", help="generations at most (default 20)")
+    p.add_argument("--max-evaluations", type=_count, default=None, metavar="N",
                    help="stop after N evaluations (a rerun with a larger N goes on)")
     p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
     p.add_argument("--tol", type=float, default=1e-6, help="DE convergence: relative spread of the objective")
     p.add_argument("--no-polish", action="store_true",
                    help="one objective: skip the compass-search refinement of DE's best design")
-    p.add_argument("--workers", type=_workers, default=None, help="local runs at a time (default: cores)")
+    p.add_argument("--workers", type=_count, default=None, help="local runs at a time (default: cores)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS|FILE",
                    help="Dask scheduler: tcp://host:8786 or its scheduler.json (docs/cluster.md)")
-    p.add_argument("--timeout", type=_timeout, default="auto", metavar="SECONDS", help=TIMEOUT_HELP)
+    p.add_argument("--timeout", type=_seconds_or_auto, default="auto", metavar="SECONDS",
+                   help="wall-clock limit per run [s]; 'auto' (default): derived from the grid; 'none': no limit "
+                   "(as vib compare)")
     p.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
                    help=f"memory limit per run [MB] (at least {MIN_MEMORY_MB})")
     p.add_argument("--dry-run", action="store_true", help="check the problem and stop")
