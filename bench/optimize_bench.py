@@ -11,9 +11,11 @@ replayed once (every run found finished). Reported per measurement:
 * the optimiser's overhead per evaluation: the rest of the wall time (proposing designs,
   planning their content addresses, writing optimization.json) over the evaluations;
 * the replay: a rerun of the same optimisation, which proposes the same designs, finds
-  their runs and executes none (its time per evaluation is the cost of resuming).
+  their runs and executes none (its time per evaluation is the cost of resuming); its
+  overhead is split into the once-per-session set-up (the first content address loads the
+  manifest and FMU information) and the rest per evaluation.
 
-    python bench/optimize_bench.py            # population 8 x 3 generations (24 evaluations)
+    python bench/optimize_bench.py            # population 6 x 2 generations (12 evaluations)
     python bench/optimize_bench.py --smoke    # population 4 x 1 generation, for CI (asserts nothing about time)
 """
 
@@ -23,10 +25,20 @@ import argparse
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def setup_seconds(problem: Any, out: Path) -> float:
+    """What a session pays once: the first content address (the manifest and FMUs loaded)."""
+    from vib.study import RunSpec, plan_runs
+
+    t0 = time.perf_counter()
+    plan_runs([RunSpec(str(problem.manifest), None, (("generator.R_source", 0.44),))], out, {})
+    return time.perf_counter() - t0
 
 
 def measure(problem: Any, out: Path, population: int, generations: int, workers: int) -> dict[str, float]:
@@ -49,8 +61,8 @@ def measure(problem: Any, out: Path, population: int, generations: int, workers:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--smoke", action="store_true", help="tiny size for CI")
-    parser.add_argument("--population", type=int, default=8)
-    parser.add_argument("--generations", type=int, default=3)
+    parser.add_argument("--population", type=int, default=6)
+    parser.add_argument("--generations", type=int, default=2)
     args = parser.parse_args(argv)
     population, generations = (4, 1) if args.smoke else (args.population, args.generations)
     from vib.optimize import load_problem
@@ -63,6 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         one = measure(problem, tmp / "w1", population, generations, 1)
         two = measure(problem, tmp / "w2", population, generations, 2)
         replay = measure(problem, tmp / "w2", population, generations, 2)
+        setup = setup_seconds(problem, tmp / "w2")
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}")
     print(f"DE on the seed example, population {population} x {generations} generation(s) "
           f"({one['evaluations']:.0f} evaluations; runs of 50 s at 10 ms, each in its own child process)")
@@ -70,6 +83,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {name}: {m['per_min']:7.1f} evaluations/min, {m['executed']:.0f} runs executed, "
               f"{m['skipped']:.0f} found finished; in runs {m['runs_s']:.2f} s of {m['total_s']:.2f} s "
               f"({100 * m['runs_s'] / m['total_s']:.1f} %); optimiser overhead {m['overhead_ms']:.1f} ms/evaluation")
+    per_eval = 1e3 * (replay["total_s"] - replay["runs_s"] - setup) / replay["evaluations"]
+    print(f"  of the replay's overhead: {setup:.2f} s once per session (the first content address loads the "
+          f"manifest and FMUs), {per_eval:.1f} ms per evaluation (propose, plan, write optimization.json)")
     print(f"  speed-up 2 vs 1 workers: {two['per_min'] / one['per_min']:.2f}x; "
           f"replay vs first run: {replay['per_min'] / two['per_min']:.1f}x the evaluations/min")
     return 0

@@ -269,6 +269,25 @@ def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, c
         assert (tmp_path / "report" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+# --- Dask ----------------------------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_a_dask_cluster_gives_the_identical_optimisation(sizing: Path, tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
+    problem = load_problem(manifest=sizing, vary=["q.n=0:6:int"], objectives=["quad.average"])
+    local = optimize(problem, tmp_path / "local", population=4, generations=2, seed=7, polish=False, workers=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=":0") as cluster:
+        remote = optimize(problem, tmp_path / "dask", population=4, generations=2, seed=7, polish=False,
+                          scheduler=cluster.scheduler_address)
+    assert remote.executed == local.executed > 0
+    assert remote.data["history"] == local.data["history"]  # same designs, run ids, values
+    assert remote.best == local.best
+    assert local.best is not None
+    assert local.best["design"] == {"q.n": 3}  # min (n - 3.4)^2 over 0..6
+
+
 # --- bad input: one message, exit 2, nothing run ------------------------------------------
 
 
