@@ -84,8 +84,9 @@ def main(argv: list[str] | None = None) -> int:
               f"{m['skipped']:.0f} found finished; in runs {m['runs_s']:.2f} s of {m['total_s']:.2f} s "
               f"({100 * m['runs_s'] / m['total_s']:.1f} %); optimiser overhead {m['overhead_ms']:.1f} ms/evaluation")
     per_eval = 1e3 * (replay["total_s"] - replay["runs_s"] - setup) / replay["evaluations"]
+    rest = f"{per_eval:.1f} ms" if per_eval > 0 else f"below this measurement's noise ({per_eval:+.1f} ms)"
     print(f"  of the replay's overhead: {setup:.2f} s once per session (the first content address loads the "
-          f"manifest and FMUs), {per_eval:.1f} ms per evaluation (propose, plan, write optimization.json)")
+          f"manifest and FMUs), {rest} per evaluation (propose, plan, write optimization.json)")
     print(f"  speed-up 2 vs 1 workers: {two['per_min'] / one['per_min']:.2f}x; "
           f"replay vs first run: {replay['per_min'] / two['per_min']:.1f}x the evaluations/min")
     return 0
