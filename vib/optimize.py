@@ -2,8 +2,8 @@
 
 ``vib optimize`` sizes an architecture: it varies component parameters (continuous or
 integer) and the variants of design-space slots (categorical), minimises one objective
-taken from the run summary (differential evolution) or finds the Pareto set of several
-(NSGA-II), subject to constraints on any summary value. docs/optimize.md is the user's
+taken from the run summary (differential evolution, then a compass-search polish) or finds
+the Pareto set of several (NSGA-II), subject to constraints on any summary value. docs/optimize.md is the user's
 guide; this docstring says how it is built.
 
 Every evaluation is an ordinary study run (:mod:`vib.study`): a proposed design becomes a
@@ -401,8 +401,9 @@ class Problem:
     """A checked optimisation problem.
 
     ``manifest`` is a point manifest, or the template of ``space`` (then ``fixed`` holds
-    the slots that are not varied). ``bases`` maps each allowed slot combination (sorted
-    items; ``()`` for a manifest) to its infeasibility reason (``None`` when feasible).
+    the slots that are not varied). ``applies`` maps each feasible slot combination (sorted
+    items; ``()`` for a manifest) to the varied parameters whose component it has;
+    ``units`` gives each varied parameter's FMU unit.
     """
 
     manifest: Path
