@@ -47,10 +47,11 @@ def _num(value: Any, unit: str = "") -> str:
 
 
 def _architecture(entry: Mapping[str, Any], slots: Sequence[str], fixed: Mapping[str, str]) -> str:
-    """The architecture a design is: its slot variants, or '-' for a single manifest."""
+    """The architecture a design is: its varied slots' variants (the fixed slots are the same
+    for every design: the section's text names them), or '-' when no slot is varied."""
+    del fixed
     design = entry["design"]
-    parts = [f"{s}={design[s]}" for s in slots] + [f"{s}={v}" for s, v in fixed.items()]
-    return " ".join(parts) if parts else "-"
+    return " ".join(f"{s}={design[s]}" for s in slots) or "-"
 
 
 def html_section(out_dir: Path, fig_dir: Path) -> str:
@@ -94,20 +95,22 @@ def html_section(out_dir: Path, fig_dir: Path) -> str:
         f'{data["distinct_runs"]} distinct runs, {data["feasible_evaluations"]} feasible, {infeasible} '
         f'violating a constraint, {failed} failed; stopped: {html.escape(str(data["stopped"]))}</p>')
     goal = ", ".join(f'{o["sense"]} {o["key"]}' for o in objectives)
+    if fixed:
+        blocks.append(f"<p>Fixed slots: {html.escape(', '.join(f'{k}={v}' for k, v in fixed.items()))}</p>")
     blocks.append(f"<p>Objective{'s' if multi else ''}: {html.escape(goal)}"
                   + (f"; subject to {html.escape('; '.join(c['text'] for c in constraints))}" if constraints else "")
                   + "</p>")
     if not chosen:
         blocks.append('<p class="error">No feasible design was found.</p>')
     else:
-        head = ["architecture"] if slots or fixed else []
+        head = ["architecture"] if slots else []
         head += [v["name"] + (f' [{v["unit"]}]' if v.get("unit") and v["unit"] != "1" else "")
                  for v in variables if v["kind"] != "slot"]
         head += [_label(f'{o["sense"]} {o["key"]}', o["unit"]) for o in objectives]
         head += [_label(c["key"], c["unit"]) for c in constraints] + ["run"]
         rows = []
         for h in chosen:
-            row = [_architecture(h, slots, fixed)] if slots or fixed else []
+            row = [_architecture(h, slots, fixed)] if slots else []
             row += [_num(h["design"][v["name"]]) for v in variables if v["kind"] != "slot"]
             row += [_num(x, o["unit"]) for x, o in zip(h["objectives"], objectives, strict=True)]
             row += [_num(x, c["unit"]) for x, c in zip(h.get("constraints") or [], constraints, strict=True)]
