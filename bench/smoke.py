@@ -13,7 +13,7 @@ from pathlib import Path
 
 BENCH = Path(__file__).resolve().parent
 SCRIPTS = ("criteria_bench.py", "overhead.py", "peers.py", "mission.py", "study_throughput.py",
-           "startup.py", "report_bench.py")
+           "startup.py", "report_bench.py", "optimize_bench.py")
 
 
 def main() -> int:

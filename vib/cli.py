@@ -453,6 +453,8 @@ _LAZY_COMMANDS = {
     # its parser is below (vib.ssp imports lxml and pydantic: ``export-ssp --help`` needs neither)
     "export-ssp": ("vib.cli", "add_ssp_parser",
                    "write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)"),
+    "optimize": ("vib.optimize", "add_optimize_parser",
+                 "size an architecture: optimise parameters and variants for objectives"),
 }
 
 

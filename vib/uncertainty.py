@@ -464,7 +464,7 @@ def plan_uncertainty(
     """
     from vib.manifest import load_architecture
     from vib.simulation import load_components
-    from vib.study import PlannedRun, RunSpec, _run_id, _slug
+    from vib.study import PlannedRun, RunSpec, plan_runs
 
     out = Path(out_dir)
     bases = _bases(manifests, space)
@@ -538,18 +538,18 @@ def plan_uncertainty(
                 params = tuple(fixed) + tuple((param, _cast(float(design.points[row, j]), vtype)) for j, param, vtype in mine)
                 spec = RunSpec(manifest, prof, params, subs, label, variant)
                 try:
-                    run_id, arch_name, prof_name = _run_id(spec, cache)
+                    (planned,) = plan_runs([spec], out, cache)
                 except VibError as e:  # the same problem in every sample: once, with the first
                     text = str(e).replace("\n", "\n    ")
                     if not any(p.endswith(f": {text}") and p.startswith(f"{label or manifest} ") for p in problems):
                         problems.append(f"{label or manifest} (sample {row}): {text}")
                     continue
+                run_id, prof_name = planned.run_id, planned.profile
                 if prof_name not in prof_names:
                     prof_names.append(prof_name)
                 if run_id not in by_id:
-                    folder = out / "runs" / f"{_slug(f'{arch_name}-{prof_name}')[:60]}-{run_id[:12]}"
-                    by_id[run_id] = PlannedRun(spec, run_id, str(folder), arch_name, prof_name)
-                    runs.append(by_id[run_id])
+                    by_id[run_id] = planned
+                    runs.append(planned)
                 cells.append(Cell(by_id[run_id].architecture, prof_name, row, run_id))
     if problems:
         raise StudyError("cannot plan the uncertainty study:\n  " + "\n  ".join(problems))
