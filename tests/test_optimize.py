@@ -267,6 +267,13 @@ def test_pareto_front_lies_on_the_analytic_front(sizing: Path, tmp_path: Path, c
     for png in (CONVERGENCE_PNG, PARETO_PNG):
         assert f'src="{png}"' in section
         assert (tmp_path / "report" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # and through vib report: the section under its own heading, its figures beside the page
+    from vib.report import write_report
+
+    page = write_report(out, tmp_path / "rep").read_text(encoding="utf-8")
+    assert "Optimization" in page and "<h3>Pareto set (" in page and 'class="error"' not in page
+    for png in (CONVERGENCE_PNG, PARETO_PNG):
+        assert f'src="{png}"' in page and (tmp_path / "rep" / png).is_file()
 
 
 # --- Dask ----------------------------------------------------------------------------------

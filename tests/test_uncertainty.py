@@ -470,3 +470,13 @@ def test_a_generated_family_profile_is_cached_and_varies_what_it_says(tmp_path) 
     stamp = path.stat().st_mtime_ns
     assert family_profiles(family, tmp_path / "out") == [path, nominal]
     assert path.stat().st_mtime_ns == stamp
+
+
+def test_vib_report_of_an_uncertainty_study_carries_the_section(study, tmp_path) -> None:
+    _root, out, _argv = study
+    assert main(["report", str(out), "--out", str(tmp_path / "rep")]) == 0
+    page = (tmp_path / "rep" / "report.html").read_text(encoding="utf-8")
+    assert "Uncertainty and sensitivity" in page  # its own heading in the contents
+    assert '<img src="uncertainty_boxes.png"' in page
+    assert (tmp_path / "rep" / "uncertainty_boxes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert 'class="error"' not in page
