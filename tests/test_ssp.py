@@ -9,6 +9,7 @@ import math
 import shutil
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -250,11 +251,28 @@ def test_fmpy_ssp_master_reproduces_vib_with_its_one_step_lag_per_connection(
                                rtol=1e-15)
 
 
+def _import_ecospy() -> Any:
+    """ecospy, or a skip that says why: not installed, or installed but its native library
+    (binaries/libecosc.so, loaded with ctypes when the package is imported) does not load,
+    typically because oneTBB is missing (``apt-get install -y libtbb12``) or the machine is not
+    x86-64 Linux / Windows, the only platforms the ecospy 0.7.2 wheel carries binaries for."""
+    try:
+        return pytest.importorskip("ecospy", reason="ecospy is not installed (pip install -e '.[test]')")
+    except OSError as e:
+        pytest.skip(f"ecospy is installed but its native library does not load ({e}); "
+                    "on Debian/Ubuntu: apt-get install -y libtbb12")
+
+
 def test_ecos_runs_the_exported_chain_with_its_one_step_lag(chain: tuple[Architecture, Path]) -> None:
-    """ecos (ecospy 0.7) steps Jacobi-style after an initial exchange: row k (after k steps)
-    of a signal d connections below the profile is vib's value at t_max(k-d+1, 0).
-    It reads the inline component-level parameter set 'parameters' and LinearTransformation."""
-    ecospy = pytest.importorskip("ecospy", reason="ecospy is not installed (pip install ecospy)")
+    """ecos (ecospy 0.7.2, fixed_step_algorithm) is a Jacobi master with an initial exchange:
+    after ``init`` every connector holds its consistent initial value (row 0 equals vib at t_0
+    at every depth), and each ``step`` steps every FMU from t_k to t_k + h with the inputs set
+    before the step, then copies the new outputs along the connections. So after k steps a
+    signal d connections below the profile holds vib's value at t_max(k-d+1, 0): a lag of d-1
+    communication steps (one per connection between it and the profile's first consumers),
+    held at the initial value for the first d-1 rows. ecos reads the inline component-level parameter set 'parameters' and
+    LinearTransformation."""
+    ecospy = _import_ecospy()
     arch, ssp = chain
     vib = simulate(arch, engine="python")
     names = {"load_1.I_bus": "load_1::I_bus", "bus": "bus::y", "gen.P_shaft": "gen::P_shaft",
@@ -266,10 +284,13 @@ def test_ecos_runs_the_exported_chain_with_its_one_step_lag(chain: tuple[Archite
             rows.append([sim.get_real(n) for n in names.values()])
             sim.step()
     peer = np.array(rows)
+    k = np.arange(len(peer))
     for j, signal in enumerate(names):
         depth = CHAIN_DEPTH[signal]
-        k = np.arange(len(peer))
-        np.testing.assert_allclose(peer[:, j], vib.signal(signal)[np.maximum(k - depth + 1, 0)], rtol=1e-13)
+        ours = vib.signal(signal)
+        np.testing.assert_allclose(peer[:, j], ours[np.maximum(k - depth + 1, 0)], rtol=1e-13, atol=0.0)
+        if depth > 1:  # without the lag they differ (the profile varies): the lag is real
+            assert not np.allclose(peer[:, j], ours[k], rtol=1e-6)
 
 
 def test_profile_fmu_is_exact_at_grid_points_and_linear_between(chain: tuple[Architecture, Path],
