@@ -230,6 +230,94 @@ def test_cluster_results_equal_the_local_pool(tmp_path, build_dir, cluster, monk
     _assert_workers_never_saw(cluster, tmp_path, Path(build_dir))
 
 
+SYSTEM = """\
+system: loads
+components:
+  load: {fmu: ElectricLoad}
+inputs:
+  - {channel: P, to: load.P_demand}
+ports:
+  I_bus: load.I_bus
+  V_bus: load.V_bus
+"""
+
+
+def _absolute_inputs(tmp_path: Path, generator_fmu: Path) -> Path:
+    """``inputs/point.yaml``, whose every other input is named by an absolute path outside
+    its folder: its ``template`` and ``variants``, the variant's ``systems:`` include, the
+    template's ``profile`` and ``fmu``, the profile sidecar's ``data``; in two folders beside
+    ``inputs/``."""
+    inputs, shared, more = tmp_path / "inputs", tmp_path / "shared", tmp_path / "more"
+    for d in (inputs, shared, more):
+        d.mkdir()
+    write_study(more)  # calm.csv / calm.yaml, the profile
+    sidecar = more / "calm.yaml"
+    sidecar.write_text(sidecar.read_text().replace("data: calm.csv", f"data: {more / 'calm.csv'}"))
+    (more / "loads.yaml").write_text(SYSTEM)
+    base = ARCH.format(name="base", profile=more / "calm.yaml", p0=2000.0)
+    base = base.replace("gen: {fmu: Generator,", f"gen: {{fmu: '{generator_fmu}',")
+    base = base.replace("  load: {fmu: ElectricLoad}\n", "").replace("  - {channel: P, to: load.P_demand}\n", "")
+    base = base.replace("load.I_bus -> gen.I_load", "el.I_bus -> gen.I_load").replace("gen.V_bus -> load.V_bus",
+                                                                                       "gen.V_bus -> el.V_bus")
+    base += 'systems:\n  el: {file: "{loads}"}\n'
+    (shared / "base.yaml").write_text(base)
+    (shared / "wrap.yaml").write_text(f"system: wrap\nsystems:\n  inner: {{file: \"{more / 'loads.yaml'}\"}}\n"
+                                      "ports:\n  I_bus: inner/load.I_bus\n  V_bus: inner/load.V_bus\n")
+    (inputs / "point.yaml").write_text(f"name: point\ntemplate: {shared / 'base.yaml'}\n"
+                                       f"variants: {{loads: {shared / 'wrap.yaml'}}}\n"
+                                       "parameters: {gen.P_0: 3000}\n")
+    return inputs / "point.yaml"
+
+
+def test_absolute_paths_outside_the_inputs_folder_are_shipped_relative(tmp_path, build_dir, built_fmus, cluster,
+                                                                       monkeypatch, capsys) -> None:
+    """Template, include, profile, its data and an FMU, all named by absolute paths outside
+    the manifest's folder: the workers get them laid out below their own folder with the
+    paths made relative (no client path reaches them), and the results equal a local run's."""
+    from vib import load_architecture
+
+    point = _absolute_inputs(tmp_path, built_fmus[("Generator", 2)])
+    arch = load_architecture(point)  # the manifest is valid as written
+    assert sorted(arch.components) == ["el/inner/load", "eng", "gen"]
+    assert arch.fmu_paths["gen"] == Path(built_fmus[("Generator", 2)]).resolve()
+    inputs = point.parent
+    write_study(inputs)
+    monkeypatch.chdir(inputs)
+    sweep = ["--set", "gen.P_0=1000,4000"]
+    for name, args in (("compare", ["point.yaml", "lossy.yaml"]), ("sweep", ["point.yaml", *sweep])):
+        local, remote = tmp_path / f"{name}-local", tmp_path / f"{name}-dask"
+        assert main(["compare", *args, "--out", str(local), "--workers", "2", "--quiet"]) == 0
+        assert main(["compare", *args, "--out", str(remote), "--scheduler", cluster.address, "--json"]) == 0
+        report = json.loads(capsys.readouterr().out)
+        assert [r["status"] for r in report["results"]] == ["ok"] * report["runs"]
+        _assert_identical(local, remote)
+    _assert_workers_never_saw(cluster, tmp_path, Path(build_dir), Path(built_fmus[("Generator", 2)]).parent)
+
+
+def test_portable_yaml_keeps_lines_and_other_text(tmp_path) -> None:
+    from vib.cluster import _portable
+
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    target = tmp_path / "b" / "sys.yaml"
+    target.write_text("system: s\n")
+    other = tmp_path / "b" / "unshipped.yaml"
+    text = (f"name: m  # see {target}\ndescription: from {target}\nsystems:\n  x: {{file: \"{target}\"}}\n"
+            f"  y: {{file: {other}}}\ntemplate: '{target}'\n")
+    manifest = tmp_path / "a" / "m.yaml"
+    shipped = {str(manifest): "m", str(target): "t"}
+    out = _portable(str(manifest), text.encode(), shipped).decode()
+    assert out.splitlines() == [
+        f"name: m  # see {target}",  # a comment and a description are not paths: kept
+        f"description: from {target}",
+        "systems:",
+        '  x: {file: "../b/sys.yaml"}',
+        f"  y: {{file: {other}}}",  # not an input of the run: left as written
+        "template: '../b/sys.yaml'",
+    ]
+    assert _portable(str(tmp_path / "a" / "x.csv"), text.encode(), shipped) == text.encode()
+
+
 def test_a_crashing_fmu_ends_its_run_not_the_worker(tmp_path, build_dir, cluster, monkeypatch, capsys) -> None:
     from broken_fmus import build_faulty
 

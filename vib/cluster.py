@@ -378,10 +378,63 @@ class _Prepared:
     root: str  # the client folder the relative paths start from
     digest: str
     seconds: float = 0.0  # how long preparing it took [s]
+    #: provenance hashes of the files as the client has them, where the worker got a copy
+    #: with its absolute paths made relative (:func:`_portable`): manifest file -> SHA-256
+    originals: Mapping[str, str] = field(default_factory=dict)
+    profile_sha256: str | None = None  # the run's profile's, likewise
 
 
 def _sha(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
+
+
+def _portable(path: str, data: bytes, shipped: Mapping[str, str]) -> bytes:
+    """A YAML input's bytes with its absolute paths to other shipped inputs made relative.
+
+    A manifest, system, template, design-space point or profile sidecar may name another
+    input by an absolute path (``systems.x.file``, ``template``, ``variants``, ``profile``,
+    ``components.x.fmu``, a sidecar's ``data``). A worker lays the inputs out below its own
+    folder as they lie below the client's common root, so the path from this file's folder
+    to the input, relative, finds it there; the absolute one would not. Each such scalar is
+    replaced on its own line only, so every line number (in problems and provenance) is kept.
+    Other files, and YAML that does not parse, are shipped as they are.
+    """
+    import re
+
+    from vib import yamlio
+
+    if Path(path).suffix.lower() not in (".yaml", ".yml"):
+        return data
+    try:
+        text = data.decode("utf-8-sig")
+        doc = yamlio.parse(text, path)
+    except (UnicodeDecodeError, VibError):
+        return data
+    lines = text.splitlines(keepends=True)
+    changed = False
+
+    def walk(v: Any, key: tuple[Any, ...]) -> None:
+        nonlocal changed
+        if isinstance(v, dict):
+            for k, x in v.items():
+                walk(x, (*key, k))
+        elif isinstance(v, list):
+            for i, x in enumerate(v):
+                walk(x, (*key, i))
+        elif isinstance(v, str) and Path(v).is_absolute() and key in doc.lines:
+            target = str(Path(v).resolve())
+            if target == path or target not in shipped:
+                return
+            new = Path(os.path.relpath(target, Path(path).parent)).as_posix()
+            n = doc.lines[key] - 1
+            pattern = rf"(?<![^\s'\"{{\[,:]){re.escape(v)}(?![^\s'\"}}\],#])"
+            fixed, count = re.subn(pattern, lambda _m: new, lines[n], count=1)
+            if count:
+                lines[n] = fixed
+                changed = True
+
+    walk(doc.data, ())
+    return "".join(lines).encode() if changed else data
 
 
 def prepare_job(
@@ -447,19 +500,24 @@ def prepare_job(
     blobs: dict[str, bytes] = {}
     layout: dict[str, str] = {}
     names: dict[str, str] = {}
-    def read(path: str) -> tuple[bytes, str]:
-        data = Path(path).read_bytes()
-        return data, _sha(data)
+    originals: dict[str, str] = {}
+
+    def read(path: str) -> tuple[bytes, str, str]:
+        raw = Path(path).read_bytes()
+        data = _portable(path, raw, absolute)
+        return data, _sha(data), _sha(raw)
 
     for path, name in absolute.items():
         try:
-            data, key = cached(("file", path), partial(read, path))
+            data, key, sha = cached(("file", path, tuple(absolute)), partial(read, path))
         except OSError as e:
             msg = f"{name}: cannot read an input of run {run_id[:12]}: {e}"
             raise VibError(msg) from e
         blobs[key] = data
         layout[rel(path)] = key
         names[rel(path)] = name
+        if sha != key:
+            originals[name] = sha
     job = Job(
         run_id=run_id,
         layout=tuple(sorted(layout.items())),
@@ -472,7 +530,8 @@ def prepare_job(
         fmus=tuple((name, rel(info.path)) for name, info in sorted(infos.items())),
         environment=tuple(environment().items()),
     )
-    return _Prepared(job, folder, blobs, names, str(root), arch.digest())
+    return _Prepared(job, folder, blobs, names, str(root), arch.digest(), originals=originals,
+                     profile_sha256=prof.sha256 if prof is not None and originals else None)
 
 
 def _restore_paths(value: Any, worker_root: str, prepared: _Prepared) -> Any:
@@ -551,6 +610,18 @@ def _event(message: Any) -> ProgressEvent | None:
         return None
 
 
+def _restore_hashes(provenance: dict[str, Any], prepared: _Prepared) -> None:
+    """Put back the SHA-256 of each input the worker got rewritten by :func:`_portable`."""
+    files = provenance.get("manifest_files")
+    if isinstance(files, dict):
+        for name in files:
+            if name in prepared.originals:
+                files[name] = prepared.originals[name]
+    profile = provenance.get("profile")
+    if prepared.profile_sha256 is not None and isinstance(profile, dict) and "sha256" in profile:
+        profile["sha256"] = prepared.profile_sha256
+
+
 def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[str, Any] | None, str | None]:
     """Log the worker's records and write the run folder; (status, summary, error)."""
     worker_root = str(reply.get("root", ""))
@@ -567,6 +638,7 @@ def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[s
     provenance = summary.get("provenance")
     if isinstance(provenance, dict):
         provenance["manifest_digest"] = prepared.digest  # the worker hashed its temp paths
+        _restore_hashes(provenance, prepared)
     files["summary.json"] = (json.dumps(summary, indent=2, sort_keys=False) + "\n").encode()
     write_run_files(prepared.folder, files)
     return "ok", summary, None
