@@ -101,7 +101,11 @@ T = TypeVar("T")
 
 #: Modules the forkserver imports once, so each child starts in milliseconds (pyarrow and
 #: pandas write every run folder: imported per child they cost more than a short run).
-_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu", "pyarrow.parquet", "pandas"]
+#: scipy's BLAS/LAPACK modules (the native kernel's linear algebra, vib.kernel) are loaded
+#: here, before a child's memory limit: loading scipy's OpenBLAS under a small address-space
+#: limit hangs in its thread start-up (tests/test_isolation.py's leaking-FMU case).
+_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu", "pyarrow.parquet", "pandas",
+            "scipy.linalg.cython_blas", "scipy.linalg.cython_lapack"]
 #: How long a child that has sent its result may take to exit [s].
 _EXIT_GRACE = 10.0
 #: How often the parent looks at the shared tracker and at a cancel request [s].
