@@ -593,3 +593,89 @@ def test_blas_comes_from_scipy_capsules_and_is_in_the_provenance(tmp_path, build
     native = simulate_wired(wired, POWER, grid, engine="native")
     assert native.engine == {"name": "native", "kernel": kernel.load_kernel().origin,
                              "blas": blas.source}
+
+
+# -- profile splines evaluated by the kernel (vk_bspline) ------------------------------------
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def _bindings(profile: Any) -> list[Any]:
+    from vib.graph import ProfileBinding
+
+    out = []
+    for name, curve in profile._curves.items():
+        for d in range(curve.degree + 2 if curve.spline is not None else 1):
+            out.append(ProfileBinding(len(out), name, d, 1.5, -0.25))
+    # one channel bound twice (the duplicate column is a copy) with another scaling
+    out.append(ProfileBinding(len(out), out[0].channel, out[0].derivative, -2.0, 3.0))
+    return out
+
+
+@pytest.mark.parametrize("name", ["short_haul", "seed_example"])
+def test_kernel_splines_are_scipys_bits(name: str) -> None:
+    """The kernel's inputs (splines in C) equal vib.stepping.profile_inputs (scipy) bit for bit:
+    the quintic and cubic interpolating splines of the short-haul profile and the GCV smoothing
+    splines of the seed example, every derivative up to the degree (and one beyond: zeros),
+    hold and linear channels, on the grid, on the samples and at random times."""
+    from vib.profile import load_profile
+    from vib.stepping import profile_inputs
+
+    k = kernel.load_kernel()
+    assert k.bspline is not None
+    prof = load_profile(REPO / "profiles" / f"{name}.yaml")
+    bindings = _bindings(prof)
+    splines = kernel._native_splines(k, prof, bindings)
+    assert splines is not None
+    assert {c for c, cu in prof._curves.items() if cu.spline is not None} == set(splines)
+    a = np.array([b.a for b in bindings])
+    b = np.array([b.b for b in bindings])
+    rng = np.random.default_rng(3)
+    samples = prof.sample_times
+    cases = [
+        prof.start + np.arange(20_000) * 0.01 * (prof.stop - prof.start) / 5700.0,
+        samples[: 5000].copy(),
+        np.sort(rng.uniform(prof.start, prof.stop, 5000)),
+        np.array([prof.start, prof.stop]),
+        rng.uniform(prof.start, prof.stop, 300),  # unsorted: the interval search goes both ways
+    ]
+    for times in cases:
+        times = times[(times >= prof.start) & (times <= prof.stop)]
+        want = profile_inputs(prof, bindings, times, a, b)
+        got = kernel._native_inputs(k, prof, bindings, splines, times, a, b)
+        assert got.tobytes() == want.tobytes()
+
+
+def test_kernel_spline_reproduces_a_cubic_and_its_derivatives() -> None:
+    """A not-a-knot cubic through samples of p(t) = t^3 - 2t is p itself: vk_bspline gives
+    p, p' = 3t^2 - 2, p'' = 6t and p''' = 6 (to rounding, 1e-12 of the scale)."""
+    from scipy.interpolate import make_interp_spline
+
+    xs = np.linspace(-2.0, 3.0, 41)
+    spl = make_interp_spline(xs, xs**3 - 2 * xs, k=3)
+    k = kernel.load_kernel()
+    t = np.ascontiguousarray(spl.t)
+    c = np.ascontiguousarray(spl.c)
+    x = np.linspace(-2.0, 3.0, 997)
+    exact = [x**3 - 2 * x, 3 * x**2 - 2, 6 * x, np.full_like(x, 6.0)]
+    for nu, want in enumerate(exact):
+        got = np.empty_like(x)
+        k.bspline(t.ctypes.data, t.size, c.ctypes.data, 3, nu, x.ctypes.data, x.size, -2.0, 3.0,
+                  got.ctypes.data, 1)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * 30)
+
+
+def test_a_spline_evaluator_off_by_one_ulp_fails_the_self_check() -> None:
+    """The self-check that decides whether the kernel evaluates splines is not vacuous."""
+    import ctypes
+
+    real = kernel.load_kernel().bspline
+    assert kernel._self_check_bspline(real)
+
+    def off(t, nt, c, kk, nu, x, n, lo, hi, out, stride):  # type: ignore[no-untyped-def]
+        real(t, nt, c, kk, nu, x, n, lo, hi, out, stride)
+        if kk == 5 and nu == 2:
+            cell = ctypes.cast(out, ctypes.POINTER(ctypes.c_double))
+            cell[7] = float(np.nextafter(cell[7], np.inf))
+
+    assert not kernel._self_check_bspline(off)

@@ -89,7 +89,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 7
+_ABI_VERSION = 8
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -188,6 +188,7 @@ class Kernel:
     blas: _Blas
     prepare: Any = None  # ctypes function vk_prepare
     sizeof_xop: int = 0
+    bspline: Any = None  # ctypes function vk_bspline, or None: scipy evaluates the splines
 
 
 @dataclass(frozen=True, slots=True)
@@ -280,6 +281,39 @@ def _self_check_scalar() -> bool:
     return True
 
 
+def _self_check_bspline(fn: Any) -> bool:
+    """``vk_bspline`` reproduces scipy's ``BSpline(t, c, k)(x, nu)`` bit for bit (degrees 1 to
+    5, every derivative, interpolating splines on uneven and even knots, repeated knots,
+    times on the knots and at both ends)."""
+    try:
+        from scipy.interpolate import BSpline, make_interp_spline
+    except ImportError:
+        return False
+    rng = np.random.default_rng(8642)
+    for k in (1, 2, 3, 4, 5):
+        for uneven in (True, False):
+            n = 40 + 7 * k
+            xs = np.cumsum(rng.uniform(0.05, 2.0, n)) if uneven else np.arange(n) * 0.1
+            spl = make_interp_spline(xs, rng.normal(size=n) * 10.0 ** rng.integers(-3, 4), k=k)
+            splines = [spl]
+            if k >= 2:  # a knot of multiplicity k inside
+                t = spl.t.copy()
+                t[k + 5: 2 * k + 5] = t[k + 5]
+                splines.append(BSpline(t, spl.c, k))
+            for s in splines:
+                x = np.sort(np.concatenate([rng.uniform(xs[0], xs[-1], 300), xs, xs[:1], xs[-1:]]))
+                for nu in range(k + 1):
+                    want = np.asarray(s(x, nu=nu, extrapolate=True), dtype=np.float64)
+                    t = np.ascontiguousarray(s.t, dtype=np.float64)
+                    c = np.ascontiguousarray(s.c, dtype=np.float64)
+                    got = np.full(x.size, -1.0)
+                    fn(t.ctypes.data, t.size, c.ctypes.data, k, nu, x.ctypes.data, x.size,
+                       float(xs[0]), float(xs[-1]), got.ctypes.data, 1)
+                    if want.tobytes() != got.tobytes():
+                        return False
+    return True
+
+
 _capsule_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
     ("PyCapsule_GetName", ctypes.pythonapi))
 _capsule_pointer = ctypes.PYFUNCTYPE(_p, ctypes.py_object, ctypes.c_char_p)(
@@ -369,7 +403,11 @@ def _load(out_dir: Path) -> Kernel:
     prepare.argtypes = [ctypes.POINTER(_System)]
     prepare.restype = None
     lib.vk_sizeof_xop.restype = _i64
-    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()))
+    bspline = lib.vk_bspline
+    bspline.argtypes = [_p, _i64, _p, _i64, _i64, _p, _i64, _f64, _f64, _p, _i64]
+    bspline.restype = None
+    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
+                  bspline if _self_check_bspline(bspline) else None)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -673,11 +711,15 @@ def _run(
     s.track = ctypes.addressof(tracker) if tracker is not None else None
     kernel.prepare(ctypes.byref(s))
 
+    splines = _native_splines(kernel, profile, bindings)
+
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks
         assert profile is not None
         times = grid.times(k0, min(k0 + CHUNK, n + 1))
-        return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
+        if splines is None or not (times[0] >= profile.start and times[-1] <= profile.stop):
+            return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
+        return _native_inputs(kernel, profile, bindings, splines, times, bind_a, bind_b)
 
     def call(k_begin: int, k_end: int, chunk: FloatArray | None, k0: int, flags: int) -> None:
         code = kernel.run(ctypes.byref(s), k_begin, k_end, _ptr(chunk), k0, flags)
@@ -735,6 +777,64 @@ def _run(
         wired, grid, rec_k[:r], data[:r], loop_iter[:r], loop_res[:r], node_res[:r],
         wall_time=0.0, terminated=terminated, engine={"name": "native"},
     )
+
+
+_Spline = tuple[FloatArray, FloatArray, int]
+
+
+def _native_splines(kernel: Kernel, profile: ProfileLike | None,
+                    bindings: Sequence[Any]) -> dict[str, _Spline] | None:
+    """The whole-series B-splines (knots, coefficients, degree) of the bound channels of a
+    :class:`vib.profile.Profile`, which ``vk_bspline`` evaluates instead of scipy (the same
+    bits: :func:`_self_check_bspline`); None when there are none or the kernel has no
+    ``vk_bspline``."""
+    from vib.profile import Profile  # vib.profile imports scipy lazily; so does this
+
+    if kernel.bspline is None or not isinstance(profile, Profile):
+        return None
+    out: dict[str, _Spline] = {}
+    curves = getattr(profile, "_curves", {})
+    for binding in bindings:
+        curve = curves.get(binding.channel)
+        spline = getattr(curve, "spline", None)
+        if curve is None or spline is None or curve.treatment not in ("interpolate", "smooth"):
+            continue
+        c = np.asarray(spline.c)
+        if c.ndim != 1 or c.dtype != np.float64 or spline.k != curve.degree or not 0 <= spline.k <= 31:
+            continue
+        t = np.ascontiguousarray(spline.t, dtype=np.float64)
+        if t.size - spline.k - 1 != c.size or t.size < 2 * spline.k + 2:
+            continue
+        out[binding.channel] = (t, np.ascontiguousarray(c), int(spline.k))
+    return out or None
+
+
+def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any],
+                   splines: Mapping[str, _Spline], times: FloatArray, a: FloatArray,
+                   b: FloatArray) -> FloatArray:
+    """:func:`vib.stepping.profile_inputs` with the splines evaluated by ``vk_bspline``
+    (``times`` inside the profile: nothing is clipped, no derivative zeroed outside), the
+    other channels by ``profile.evaluate``; the same bits."""
+    out = np.empty((len(times), len(bindings)))
+    done: dict[tuple[str, int], int] = {}
+    width = len(bindings)
+    for j, binding in enumerate(bindings):
+        key = (binding.channel, binding.derivative)
+        if key in done:
+            out[:, j] = out[:, done[key]]
+            continue
+        done[key] = j
+        found = splines.get(binding.channel)
+        if found is not None and binding.derivative <= found[2]:
+            t, c, k = found
+            kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, binding.derivative,
+                           times.ctypes.data, times.size, profile.start, profile.stop,
+                           out[:, j:].ctypes.data, width)
+        else:
+            out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
+    out *= a  # in place: the same operations as out * a + b, no second array
+    out += b
+    return out
 
 
 def _raise(

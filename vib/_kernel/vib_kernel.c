@@ -41,7 +41,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 7
+#define VK_ABI_VERSION 8
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -699,4 +699,93 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
         if (rc != VK_OK) return rc;
     }
     return VK_OK;
+}
+
+/*
+ * Profile splines: a B-spline of degree k (knots t[0..len_t), coefficients c[0..len_t-k-1))
+ * or its nu-th derivative at the n times x, written to out[i * stride].
+ *
+ * The same operations, in the same order, as scipy.interpolate.BSpline.__call__ with
+ * extrapolate=True (scipy's fitpack::_evaluate_spline, _find_interval and _deBoor_D): the
+ * knot interval l with t[l] <= x < t[l+1] is searched from the previous one, the k+1 non-zero
+ * B-splines of degree k-nu come from the Cox-de Boor recursion, nu derivative steps follow,
+ * and the value is 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right. So the bits are
+ * scipy's (vib.kernel checks it against scipy before using it). Each x is first clipped to
+ * [lo, hi], as vib.profile.Profile.evaluate does.
+ */
+VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64_t k, int64_t nu,
+                          const double *x, int64_t n, double lo, double hi, double *out,
+                          int64_t stride) {
+    double b[32];
+    int64_t last = len_t - k - 1; /* t[last] is the right end of the base interval */
+    int64_t l = k;
+    int64_t i, j, m;
+    if (k < 0 || k > 31 || nu < 0 || nu > k || last <= k) {
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        double xv = x[i];
+        double acc, carry, ta, tb, w;
+        if (xv < lo) {
+            xv = lo;
+        }
+        if (xv > hi) {
+            xv = hi;
+        }
+        if (xv != xv) {
+            out[i * stride] = xv;
+            continue;
+        }
+        /* the interval, searched from the last one (scipy's _find_interval) */
+        if (!(k < l && l < last)) {
+            l = k;
+        }
+        while (xv < t[l] && l != k) {
+            l--;
+        }
+        l++;
+        while (xv >= t[l] && l != last) {
+            l++;
+        }
+        l--;
+        /* k - nu steps of the recursion for the B-splines, then nu derivative steps */
+        b[0] = 1.0;
+        for (j = 1; j <= k - nu; j++) {
+            carry = 0.0;
+            for (m = 1; m <= j; m++) {
+                tb = t[l + m];
+                ta = t[l + m - j];
+                if (tb == ta) {
+                    b[m - 1] = carry;
+                    carry = 0.0;
+                    continue;
+                }
+                w = b[m - 1] / (tb - ta);
+                b[m - 1] = carry + w * (tb - xv);
+                carry = w * (xv - ta);
+            }
+            b[j] = carry;
+        }
+        for (j = k - nu + 1; j <= k; j++) {
+            carry = 0.0;
+            for (m = 1; m <= j; m++) {
+                tb = t[l + m];
+                ta = t[l + m - j];
+                if (tb == ta) {
+                    b[m - 1] = carry;
+                    carry = 0.0;
+                    continue;
+                }
+                w = (double)j * b[m - 1] / (tb - ta);
+                b[m - 1] = carry - w;
+                carry = w;
+            }
+            b[j] = carry;
+        }
+        acc = 0.0;
+        for (j = 0; j <= k; j++) {
+            acc = acc + c[l + j - k] * b[j];
+        }
+        out[i * stride] = acc;
+    }
 }
