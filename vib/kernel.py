@@ -712,6 +712,9 @@ def _run(
     kernel.prepare(ctypes.byref(s))
 
     splines = _native_splines(kernel, profile, bindings)
+    # one buffer for every chunk's inputs (the kernel reads it during the call only): a fresh
+    # array per chunk would have the OS zero CHUNK x n_bind x 8 bytes of new pages each time
+    chunk_buf = np.empty((CHUNK, len(bindings))) if splines is not None else None
 
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks
@@ -719,7 +722,9 @@ def _run(
         times = grid.times(k0, min(k0 + CHUNK, n + 1))
         if splines is None or not (times[0] >= profile.start and times[-1] <= profile.stop):
             return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
-        return _native_inputs(kernel, profile, bindings, splines, times, bind_a, bind_b)
+        assert chunk_buf is not None
+        return _native_inputs(kernel, profile, bindings, splines, times, bind_a, bind_b,
+                              out=chunk_buf[: len(times)])
 
     def call(k_begin: int, k_end: int, chunk: FloatArray | None, k0: int, flags: int) -> None:
         code = kernel.run(ctypes.byref(s), k_begin, k_end, _ptr(chunk), k0, flags)
@@ -811,11 +816,15 @@ def _native_splines(kernel: Kernel, profile: ProfileLike | None,
 
 def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any],
                    splines: Mapping[str, _Spline], times: FloatArray, a: FloatArray,
-                   b: FloatArray) -> FloatArray:
+                   b: FloatArray, out: FloatArray | None = None) -> FloatArray:
     """:func:`vib.stepping.profile_inputs` with the splines evaluated by ``vk_bspline``
     (``times`` inside the profile: nothing is clipped, no derivative zeroed outside), the
-    other channels by ``profile.evaluate``; the same bits."""
-    out = np.empty((len(times), len(bindings)))
+    other channels by ``profile.evaluate``; the same bits. ``out``: a C-contiguous
+    ``(len(times), len(bindings))`` array to fill (default a new one)."""
+    if out is None:
+        out = np.empty((len(times), len(bindings)))
+    assert out.shape == (len(times), len(bindings))
+    assert out.flags.c_contiguous
     done: dict[tuple[str, int], int] = {}
     width = len(bindings)
     for j, binding in enumerate(bindings):
