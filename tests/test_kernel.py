@@ -660,8 +660,9 @@ def test_kernel_spline_reproduces_a_cubic_and_its_derivatives() -> None:
     exact = [x**3 - 2 * x, 3 * x**2 - 2, 6 * x, np.full_like(x, 6.0)]
     for nu, want in enumerate(exact):
         got = np.empty_like(x)
-        k.bspline(t.ctypes.data, t.size, c.ctypes.data, 3, nu, x.ctypes.data, x.size, -2.0, 3.0,
-                  got.ctypes.data, 1)
+        nus, cols = np.array([nu], dtype=np.int64), np.zeros(1, dtype=np.int64)
+        k.bspline(t.ctypes.data, t.size, c.ctypes.data, 3, nus.ctypes.data, 1, x.ctypes.data,
+                  x.size, -2.0, 3.0, got.ctypes.data, cols.ctypes.data, 1)
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * 30)
 
 
@@ -672,10 +673,10 @@ def test_a_spline_evaluator_off_by_one_ulp_fails_the_self_check() -> None:
     real = kernel.load_kernel().bspline
     assert kernel._self_check_bspline(real)
 
-    def off(t, nt, c, kk, nu, x, n, lo, hi, out, stride):  # type: ignore[no-untyped-def]
-        real(t, nt, c, kk, nu, x, n, lo, hi, out, stride)
-        if kk == 5 and nu == 2:
+    def off(t, nt, c, kk, nus, n_nu, x, n, lo, hi, out, cols, stride):  # type: ignore[no-untyped-def]
+        real(t, nt, c, kk, nus, n_nu, x, n, lo, hi, out, cols, stride)
+        if kk == 5 and n_nu > 1:  # only when all derivatives are evaluated at once
             cell = ctypes.cast(out, ctypes.POINTER(ctypes.c_double))
-            cell[7] = float(np.nextafter(cell[7], np.inf))
+            cell[7 * stride + 2] = float(np.nextafter(cell[7 * stride + 2], np.inf))
 
     assert not kernel._self_check_bspline(off)

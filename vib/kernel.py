@@ -302,14 +302,19 @@ def _self_check_bspline(fn: Any) -> bool:
                 splines.append(BSpline(t, spl.c, k))
             for s in splines:
                 x = np.sort(np.concatenate([rng.uniform(xs[0], xs[-1], 300), xs, xs[:1], xs[-1:]]))
-                for nu in range(k + 1):
-                    want = np.asarray(s(x, nu=nu, extrapolate=True), dtype=np.float64)
-                    t = np.ascontiguousarray(s.t, dtype=np.float64)
-                    c = np.ascontiguousarray(s.c, dtype=np.float64)
-                    got = np.full(x.size, -1.0)
-                    fn(t.ctypes.data, t.size, c.ctypes.data, k, nu, x.ctypes.data, x.size,
-                       float(xs[0]), float(xs[-1]), got.ctypes.data, 1)
-                    if want.tobytes() != got.tobytes():
+                t = np.ascontiguousarray(s.t, dtype=np.float64)
+                c = np.ascontiguousarray(s.c, dtype=np.float64)
+                want = np.column_stack([np.asarray(s(x, nu=nu, extrapolate=True), dtype=np.float64)
+                                        for nu in range(k + 1)])
+                # every derivative alone, then all at once in a scrambled order
+                orders = [[nu] for nu in range(k + 1)] + [list(rng.permutation(k + 1))]
+                for nus in orders:
+                    got = np.full(want.shape, -1.0)
+                    nu_arr = np.array(nus, dtype=np.int64)
+                    fn(t.ctypes.data, t.size, c.ctypes.data, k, nu_arr.ctypes.data, nu_arr.size,
+                       x.ctypes.data, x.size, float(xs[0]), float(xs[-1]), got.ctypes.data,
+                       nu_arr.ctypes.data, k + 1)
+                    if want[:, nus].tobytes() != got[:, nus].tobytes():
                         return False
     return True
 
@@ -404,7 +409,7 @@ def _load(out_dir: Path) -> Kernel:
     prepare.restype = None
     lib.vk_sizeof_xop.restype = _i64
     bspline = lib.vk_bspline
-    bspline.argtypes = [_p, _i64, _p, _i64, _i64, _p, _i64, _f64, _f64, _p, _i64]
+    bspline.argtypes = [_p, _i64, _p, _i64, _p, _i64, _p, _i64, _f64, _f64, _p, _p, _i64]
     bspline.restype = None
     return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
                   bspline if _self_check_bspline(bspline) else None)
@@ -826,21 +831,28 @@ def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any]
     assert out.shape == (len(times), len(bindings))
     assert out.flags.c_contiguous
     done: dict[tuple[str, int], int] = {}
-    width = len(bindings)
+    native: dict[str, list[tuple[int, int]]] = {}  # channel -> (derivative, column)
+    copies: list[tuple[int, int]] = []
     for j, binding in enumerate(bindings):
         key = (binding.channel, binding.derivative)
         if key in done:
-            out[:, j] = out[:, done[key]]
+            copies.append((j, done[key]))
             continue
         done[key] = j
         found = splines.get(binding.channel)
         if found is not None and binding.derivative <= found[2]:
-            t, c, k = found
-            kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, binding.derivative,
-                           times.ctypes.data, times.size, profile.start, profile.stop,
-                           out[:, j:].ctypes.data, width)
+            native.setdefault(binding.channel, []).append((binding.derivative, j))
         else:
             out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
+    for channel, wanted in native.items():
+        t, c, k = splines[channel]
+        nus = np.array([d for d, _j in wanted], dtype=np.int64)
+        cols = np.array([j for _d, j in wanted], dtype=np.int64)
+        kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, nus.ctypes.data, nus.size,
+                       times.ctypes.data, times.size, profile.start, profile.stop,
+                       out.ctypes.data, cols.ctypes.data, len(bindings))
+    for j, src in copies:
+        out[:, j] = out[:, src]
     out *= a  # in place: the same operations as out * a + b, no second array
     out += b
     return out

@@ -703,29 +703,57 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
 
 /*
  * Profile splines: a B-spline of degree k (knots t[0..len_t), coefficients c[0..len_t-k-1))
- * or its nu-th derivative at the n times x, written to out[i * stride].
+ * and its derivatives nus[0..n_nu) at the n times x; derivative nus[q] at x[i] goes to
+ * out[i * stride + cols[q]].
  *
- * The same operations, in the same order, as scipy.interpolate.BSpline.__call__ with
+ * The same operations, in the same order, as scipy.interpolate.BSpline.__call__(x, nu) with
  * extrapolate=True (scipy's fitpack::_evaluate_spline, _find_interval and _deBoor_D): the
  * knot interval l with t[l] <= x < t[l+1] is searched from the previous one, the k+1 non-zero
  * B-splines of degree k-nu come from the Cox-de Boor recursion, nu derivative steps follow,
  * and the value is 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right. So the bits are
- * scipy's (vib.kernel checks it against scipy before using it). Each x is first clipped to
- * [lo, hi], as vib.profile.Profile.evaluate does.
+ * scipy's (vib.kernel checks it against scipy before using it). The recursion steps that
+ * several derivatives share (the first k - max(nus) ones) are done once per time, which
+ * changes no operation of any of them. Each x is first clipped to [lo, hi], as
+ * vib.profile.Profile.evaluate does.
  */
-VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64_t k, int64_t nu,
-                          const double *x, int64_t n, double lo, double hi, double *out,
+static void bspline_steps(const double *t, int64_t l, double xv, double *b, int64_t from,
+                          int64_t to) {
+    /* Cox-de Boor steps from+1 .. to: b[0..to] from b[0..from] */
+    int64_t j, m;
+    for (j = from + 1; j <= to; j++) {
+        double carry = 0.0;
+        for (m = 1; m <= j; m++) {
+            double tb = t[l + m], ta = t[l + m - j], w;
+            if (tb == ta) {
+                b[m - 1] = carry;
+                carry = 0.0;
+                continue;
+            }
+            w = b[m - 1] / (tb - ta);
+            b[m - 1] = carry + w * (tb - xv);
+            carry = w * (xv - ta);
+        }
+        b[j] = carry;
+    }
+}
+
+VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64_t k,
+                          const int64_t *nus, int64_t n_nu, const double *x, int64_t n,
+                          double lo, double hi, double *out, const int64_t *cols,
                           int64_t stride) {
-    double b[32];
+    double shared[32], b[32];
     int64_t last = len_t - k - 1; /* t[last] is the right end of the base interval */
     int64_t l = k;
-    int64_t i, j, m;
-    if (k < 0 || k > 31 || nu < 0 || nu > k || last <= k) {
+    int64_t i, j, m, q, base = k;
+    if (k < 0 || k > 31 || last <= k || n_nu < 1) {
         return;
+    }
+    for (q = 0; q < n_nu; q++) {
+        if (nus[q] < 0 || nus[q] > k) return;
+        if (k - nus[q] < base) base = k - nus[q];
     }
     for (i = 0; i < n; i++) {
         double xv = x[i];
-        double acc, carry, ta, tb, w;
         if (xv < lo) {
             xv = lo;
         }
@@ -733,7 +761,7 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
             xv = hi;
         }
         if (xv != xv) {
-            out[i * stride] = xv;
+            for (q = 0; q < n_nu; q++) out[i * stride + cols[q]] = xv;
             continue;
         }
         /* the interval, searched from the last one (scipy's _find_interval) */
@@ -748,44 +776,34 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
             l++;
         }
         l--;
-        /* k - nu steps of the recursion for the B-splines, then nu derivative steps */
-        b[0] = 1.0;
-        for (j = 1; j <= k - nu; j++) {
-            carry = 0.0;
-            for (m = 1; m <= j; m++) {
-                tb = t[l + m];
-                ta = t[l + m - j];
-                if (tb == ta) {
-                    b[m - 1] = carry;
-                    carry = 0.0;
-                    continue;
+        shared[0] = 1.0;
+        bspline_steps(t, l, xv, shared, 0, base);
+        for (q = 0; q < n_nu; q++) {
+            int64_t nu = nus[q];
+            double acc;
+            memcpy(b, shared, (size_t)(base + 1) * sizeof(double));
+            /* the remaining k - nu standard steps, then nu derivative steps */
+            bspline_steps(t, l, xv, b, base, k - nu);
+            for (j = k - nu + 1; j <= k; j++) {
+                double carry = 0.0;
+                for (m = 1; m <= j; m++) {
+                    double tb = t[l + m], ta = t[l + m - j], w;
+                    if (tb == ta) {
+                        b[m - 1] = carry;
+                        carry = 0.0;
+                        continue;
+                    }
+                    w = (double)j * b[m - 1] / (tb - ta);
+                    b[m - 1] = carry - w;
+                    carry = w;
                 }
-                w = b[m - 1] / (tb - ta);
-                b[m - 1] = carry + w * (tb - xv);
-                carry = w * (xv - ta);
+                b[j] = carry;
             }
-            b[j] = carry;
-        }
-        for (j = k - nu + 1; j <= k; j++) {
-            carry = 0.0;
-            for (m = 1; m <= j; m++) {
-                tb = t[l + m];
-                ta = t[l + m - j];
-                if (tb == ta) {
-                    b[m - 1] = carry;
-                    carry = 0.0;
-                    continue;
-                }
-                w = (double)j * b[m - 1] / (tb - ta);
-                b[m - 1] = carry - w;
-                carry = w;
+            acc = 0.0;
+            for (j = 0; j <= k; j++) {
+                acc = acc + c[l + j - k] * b[j];
             }
-            b[j] = carry;
+            out[i * stride + cols[q]] = acc;
         }
-        acc = 0.0;
-        for (j = 0; j <= k; j++) {
-            acc = acc + c[l + j - k] * b[j];
-        }
-        out[i * stride] = acc;
     }
 }
