@@ -89,7 +89,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 8
+_ABI_VERSION = 9
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -132,6 +132,7 @@ class _System(ctypes.Structure):
         ("t0", _f64), ("h", _f64), ("n_steps", _i64),
         ("err", _Error),
         ("track", _p),
+        ("rec_a", _p), ("rec_b", _p),
     ]
 
 
@@ -714,6 +715,10 @@ def _run(
     s.rec_pos = 0
     s.t0, s.h, s.n_steps = grid.start, grid.step, n
     s.track = ctypes.addressof(tracker) if tracker is not None else None
+    # the record is converted to SI as it is written (while the row is in cache), not in a
+    # second pass over the whole record by build_result
+    si_a, si_b, _units = wired.si_record()
+    s.rec_a, s.rec_b = _ptr(si_a), _ptr(si_b)
     kernel.prepare(ctypes.byref(s))
 
     splines = _native_splines(kernel, profile, bindings)
@@ -773,7 +778,7 @@ def _run(
         if r == 0 or rec_k[r - 1] != k:
             rec_k = rec_k.copy()
             rec_k[r] = k
-            data[r] = values[slots]
+            data[r] = values[slots] * si_a + si_b
             loop_iter[r] = iterations[:n_loops]
             loop_res[r] = residuals[:n_loops]
             node_res[r] = node_residuals(wired, values)
@@ -785,7 +790,7 @@ def _run(
         assert r == n_rec
     return build_result(
         wired, grid, rec_k[:r], data[:r], loop_iter[:r], loop_res[:r], node_res[:r],
-        wall_time=0.0, terminated=terminated, engine={"name": "native"},
+        wall_time=0.0, terminated=terminated, engine={"name": "native"}, si=True,
     )
 
 

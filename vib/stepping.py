@@ -189,19 +189,22 @@ def build_result(
     wall_time: float,
     terminated: TerminationRequested | None,
     engine: Mapping[str, Any],
+    si: bool = False,
 ) -> RunResult:
     """The RunResult of either engine: recorded slot values converted to SI.
 
     Slots hold values in the units their FMUs declare; the result holds SI (``a * raw + b``
     per column, from the units' definitions), with the SI unit names. Node residuals are
     scaled to SI too. ``raw`` is converted in place (each engine hands over its own array):
-    the same ``raw * a + b`` without two temporaries of the record's size.
+    the same ``raw * a + b`` without two temporaries of the record's size. ``si``: ``raw``
+    is in SI already (the kernel converts each row as it records it, the same arithmetic).
     """
     a, b, units = wired.si_record()
     values = raw
-    if np.any(a != 1.0):  # x * 1.0 is x exactly: skipping it changes no bit
-        np.multiply(values, a, out=values)
-    np.add(values, b, out=values)
+    if not si:
+        if np.any(a != 1.0):  # x * 1.0 is x exactly: skipping it changes no bit
+            np.multiply(values, a, out=values)
+        np.add(values, b, out=values)
     node_a = np.array([abs(wired.slot_si[wired.node_slots[nm]][0]) if wired.slot_si else 1.0
                        for nm in wired.node_targets], dtype=np.float64)
     times = np.asarray(rec_k).astype(np.float64)  # start + k * step, in place

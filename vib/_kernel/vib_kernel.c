@@ -41,7 +41,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 8
+#define VK_ABI_VERSION 9
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -186,6 +186,10 @@ typedef struct vk_system {
     int64_t n_steps;
     vk_error err;
     vk_track *track;         /* NULL, or shared memory the parent reads after a crash */
+    /* NULL: record the slots' values as they are; else record rec_a[i] * value + rec_b[i]
+       (the SI conversion of vib.stepping.build_result, the same two roundings) */
+    const double *rec_a;
+    const double *rec_b;
 } vk_system;
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
@@ -613,7 +617,11 @@ static void record(vk_system *s) {
     const double *v = s->values;
     int64_t i, j;
     double *out = s->rec_values + row * s->n_rec_slots;
-    for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    if (s->rec_a != NULL) {
+        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]] * s->rec_a[i] + s->rec_b[i];
+    } else {
+        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    }
     for (i = 0; i < s->n_loops; i++) {
         s->rec_iterations[row * s->n_loops + i] = s->iterations[i];
         s->rec_residuals[row * s->n_loops + i] = s->residuals[i];
