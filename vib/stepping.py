@@ -207,6 +207,8 @@ def build_result(
         np.add(values, b, out=values)
     node_a = np.array([abs(wired.slot_si[wired.node_slots[nm]][0]) if wired.slot_si else 1.0
                        for nm in wired.node_targets], dtype=np.float64)
+    if len(node_a):  # in place, like values: each engine hands over its own array
+        np.multiply(node_residuals, node_a, out=node_residuals)
     times = np.asarray(rec_k).astype(np.float64)  # start + k * step, in place
     times *= grid.step
     times += grid.start
@@ -229,7 +231,7 @@ def build_result(
         loop_iterations=loop_iterations,
         loop_residuals=loop_residuals,
         node_names=tuple(wired.node_targets),
-        node_residuals=node_residuals * node_a if len(node_a) else node_residuals,
+        node_residuals=node_residuals,
         step=grid.step,
         n_steps=grid.n_steps if terminated is None else int(rec_k[-1]),
         wall_time=wall_time,
