@@ -614,7 +614,7 @@ def _bindings(profile: Any) -> list[Any]:
 
 @pytest.mark.parametrize("name", ["short_haul", "seed_example"])
 def test_kernel_splines_are_scipys_bits(name: str) -> None:
-    """The kernel's inputs (splines in C) equal vib.stepping.profile_inputs (scipy) bit for bit:
+    """The kernel's inputs (splines and held samples in C) equal vib.stepping.profile_inputs (scipy) bit for bit:
     the quintic and cubic interpolating splines of the short-haul profile and the GCV smoothing
     splines of the seed example, every derivative up to the degree (and one beyond: zeros),
     hold and linear channels, on the grid, on the samples and at random times."""
@@ -627,7 +627,8 @@ def test_kernel_splines_are_scipys_bits(name: str) -> None:
     bindings = _bindings(prof)
     splines = kernel._native_splines(k, prof, bindings)
     assert splines is not None
-    assert {c for c, cu in prof._curves.items() if cu.spline is not None} == set(splines)
+    native = {c for c, cu in prof._curves.items() if cu.spline is not None or cu.treatment == "hold"}
+    assert native == set(splines)
     a = np.array([b.a for b in bindings])
     b = np.array([b.b for b in bindings])
     rng = np.random.default_rng(3)

@@ -190,6 +190,7 @@ class Kernel:
     prepare: Any = None  # ctypes function vk_prepare
     sizeof_xop: int = 0
     bspline: Any = None  # ctypes function vk_bspline, or None: scipy evaluates the splines
+    hold: Any = None  # ctypes function vk_hold
 
 
 @dataclass(frozen=True, slots=True)
@@ -412,8 +413,11 @@ def _load(out_dir: Path) -> Kernel:
     bspline = lib.vk_bspline
     bspline.argtypes = [_p, _i64, _p, _i64, _p, _i64, _p, _i64, _f64, _f64, _p, _p, _i64]
     bspline.restype = None
+    hold = lib.vk_hold
+    hold.argtypes = [_p, _p, _i64, _p, _i64, _p, _i64]
+    hold.restype = None
     return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
-                  bspline if _self_check_bspline(bspline) else None)
+                  bspline if _self_check_bspline(bspline) else None, hold)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -795,14 +799,16 @@ def _run(
 
 
 _Spline = tuple[FloatArray, FloatArray, int]
+#: Rows of profile inputs evaluated per block (78 inputs: 0.6 MB, inside the L2 cache).
+_INPUT_BLOCK = 1024
 
 
 def _native_splines(kernel: Kernel, profile: ProfileLike | None,
                     bindings: Sequence[Any]) -> dict[str, _Spline] | None:
     """The whole-series B-splines (knots, coefficients, degree) of the bound channels of a
     :class:`vib.profile.Profile`, which ``vk_bspline`` evaluates instead of scipy (the same
-    bits: :func:`_self_check_bspline`); None when there are none or the kernel has no
-    ``vk_bspline``."""
+    bits: :func:`_self_check_bspline`), and the ``hold`` channels (sample times, samples, -1)
+    that ``vk_hold`` looks up; None when there are none or the kernel has no ``vk_bspline``."""
     from vib.profile import Profile  # vib.profile imports scipy lazily; so does this
 
     if kernel.bspline is None or not isinstance(profile, Profile):
@@ -811,6 +817,12 @@ def _native_splines(kernel: Kernel, profile: ProfileLike | None,
     curves = getattr(profile, "_curves", {})
     for binding in bindings:
         curve = curves.get(binding.channel)
+        if curve is not None and curve.treatment == "hold" and kernel.hold is not None:
+            times = np.ascontiguousarray(curve.times, dtype=np.float64)
+            held = np.ascontiguousarray(curve.values, dtype=np.float64)
+            if times.ndim == 1 and times.size >= 1 and held.shape == times.shape:
+                out[binding.channel] = (times, held, -1)  # degree -1: hold the samples
+            continue
         spline = getattr(curve, "spline", None)
         if curve is None or spline is None or curve.treatment not in ("interpolate", "smooth"):
             continue
@@ -845,17 +857,27 @@ def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any]
             continue
         done[key] = j
         found = splines.get(binding.channel)
-        if found is not None and binding.derivative <= found[2]:
+        if found is not None and found[2] == -1 and binding.derivative == 0:
+            held_t, held_v, _k = found
+            kernel.hold(held_t.ctypes.data, held_v.ctypes.data, held_t.size, times.ctypes.data,
+                        times.size, out[:, j:].ctypes.data, len(bindings))
+        elif found is not None and binding.derivative <= found[2]:
             native.setdefault(binding.channel, []).append((binding.derivative, j))
         else:
             out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
-    for channel, wanted in native.items():
-        t, c, k = splines[channel]
-        nus = np.array([d for d, _j in wanted], dtype=np.int64)
-        cols = np.array([j for _d, j in wanted], dtype=np.int64)
-        kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, nus.ctypes.data, nus.size,
-                       times.ctypes.data, times.size, profile.start, profile.stop,
-                       out.ctypes.data, cols.ctypes.data, len(bindings))
+    plans = [(splines[channel], np.array([d for d, _j in wanted], dtype=np.int64),
+              np.array([j for _d, j in wanted], dtype=np.int64)) for channel, wanted in native.items()]
+    width = len(bindings)
+    # by blocks of rows, every channel per block: the block of `out` stays in cache (a whole
+    # column per call would write one cache line per row and column)
+    for r0 in range(0, len(times), _INPUT_BLOCK):
+        r1 = min(r0 + _INPUT_BLOCK, len(times))
+        x_at = times.ctypes.data + 8 * r0
+        out_at = out.ctypes.data + 8 * r0 * width
+        for (t, c, k), nus, cols in plans:
+            kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, nus.ctypes.data, nus.size,
+                           x_at, r1 - r0, profile.start, profile.stop, out_at, cols.ctypes.data,
+                           width)
     for j, src in copies:
         out[:, j] = out[:, src]
     out *= a  # in place: the same operations as out * a + b, no second array

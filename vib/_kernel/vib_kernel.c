@@ -724,8 +724,8 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
  * changes no operation of any of them. Each x is first clipped to [lo, hi], as
  * vib.profile.Profile.evaluate does.
  */
-static void bspline_steps(const double *t, int64_t l, double xv, double *b, int64_t from,
-                          int64_t to) {
+static inline void bspline_steps(const double *t, int64_t l, double xv, double *b,
+                                 int64_t from, int64_t to) {
     /* Cox-de Boor steps from+1 .. to: b[0..to] from b[0..from] */
     int64_t j, m;
     for (j = from + 1; j <= to; j++) {
@@ -772,7 +772,21 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
             for (q = 0; q < n_nu; q++) out[i * stride + cols[q]] = xv;
             continue;
         }
-        /* the interval, searched from the last one (scipy's _find_interval) */
+        /* the interval: the largest l in [k, last) with t[l] <= x, or k (scipy's
+           _find_interval, which walks from the last one; the first time of a call is
+           bisected instead, which finds the same l) */
+        if (i == 0) {
+            int64_t a = k, z = last - 1; /* t[a] <= xv, or a == k */
+            while (a < z) {
+                const int64_t mid = a + (z - a + 1) / 2;
+                if (t[mid] <= xv) {
+                    a = mid;
+                } else {
+                    z = mid - 1;
+                }
+            }
+            l = a;
+        }
         if (!(k < l && l < last)) {
             l = k;
         }
@@ -789,7 +803,7 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
         for (q = 0; q < n_nu; q++) {
             int64_t nu = nus[q];
             double acc;
-            memcpy(b, shared, (size_t)(base + 1) * sizeof(double));
+            for (j = 0; j <= base; j++) b[j] = shared[j];
             /* the remaining k - nu standard steps, then nu derivative steps */
             bspline_steps(t, l, xv, b, base, k - nu);
             for (j = k - nu + 1; j <= k; j++) {
@@ -813,5 +827,40 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
             }
             out[i * stride + cols[q]] = acc;
         }
+    }
+}
+
+/*
+ * Profile channels treated `hold`: out[i * stride] = values[j], j the last sample with
+ * times[j] <= x[i] (0 before the first), i.e. numpy's
+ * values[clip(searchsorted(times, x, side="right") - 1, 0, n_samples - 1)]; a NaN x sorts
+ * after every sample, as in numpy. No arithmetic: the bits are the samples'.
+ */
+VK_EXPORT void vk_hold(const double *times, const double *values, int64_t n_samples,
+                       const double *x, int64_t n, double *out, int64_t stride) {
+    int64_t i;
+    if (n_samples < 1) {
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        const double xv = x[i];
+        int64_t lo = 0, hi = n_samples; /* first index with times[index] > xv, in [lo, hi] */
+        if (xv != xv) {
+            lo = n_samples;
+        } else {
+            while (lo < hi) {
+                const int64_t mid = lo + (hi - lo) / 2;
+                if (times[mid] <= xv) {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+        }
+        lo -= 1;
+        if (lo < 0) {
+            lo = 0;
+        }
+        out[i * stride] = values[lo];
     }
 }
