@@ -89,7 +89,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 7
+_ABI_VERSION = 9
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -132,6 +132,7 @@ class _System(ctypes.Structure):
         ("t0", _f64), ("h", _f64), ("n_steps", _i64),
         ("err", _Error),
         ("track", _p),
+        ("rec_a", _p), ("rec_b", _p),
     ]
 
 
@@ -188,6 +189,8 @@ class Kernel:
     blas: _Blas
     prepare: Any = None  # ctypes function vk_prepare
     sizeof_xop: int = 0
+    bspline: Any = None  # ctypes function vk_bspline, or None: scipy evaluates the splines
+    hold: Any = None  # ctypes function vk_hold
 
 
 @dataclass(frozen=True, slots=True)
@@ -280,6 +283,44 @@ def _self_check_scalar() -> bool:
     return True
 
 
+def _self_check_bspline(fn: Any) -> bool:
+    """``vk_bspline`` reproduces scipy's ``BSpline(t, c, k)(x, nu)`` bit for bit (degrees 1 to
+    5, every derivative, interpolating splines on uneven and even knots, repeated knots,
+    times on the knots and at both ends)."""
+    try:
+        from scipy.interpolate import BSpline, make_interp_spline
+    except ImportError:
+        return False
+    rng = np.random.default_rng(8642)
+    for k in (1, 2, 3, 4, 5):
+        for uneven in (True, False):
+            n = 40 + 7 * k
+            xs = np.cumsum(rng.uniform(0.05, 2.0, n)) if uneven else np.arange(n) * 0.1
+            spl = make_interp_spline(xs, rng.normal(size=n) * 10.0 ** rng.integers(-3, 4), k=k)
+            splines = [spl]
+            if k >= 2:  # a knot of multiplicity k inside
+                t = spl.t.copy()
+                t[k + 5: 2 * k + 5] = t[k + 5]
+                splines.append(BSpline(t, spl.c, k))
+            for s in splines:
+                x = np.sort(np.concatenate([rng.uniform(xs[0], xs[-1], 300), xs, xs[:1], xs[-1:]]))
+                t = np.ascontiguousarray(s.t, dtype=np.float64)
+                c = np.ascontiguousarray(s.c, dtype=np.float64)
+                want = np.column_stack([np.asarray(s(x, nu=nu, extrapolate=True), dtype=np.float64)
+                                        for nu in range(k + 1)])
+                # every derivative alone, then all at once in a scrambled order
+                orders = [[nu] for nu in range(k + 1)] + [list(rng.permutation(k + 1))]
+                for nus in orders:
+                    got = np.full(want.shape, -1.0)
+                    nu_arr = np.array(nus, dtype=np.int64)
+                    fn(t.ctypes.data, t.size, c.ctypes.data, k, nu_arr.ctypes.data, nu_arr.size,
+                       x.ctypes.data, x.size, float(xs[0]), float(xs[-1]), got.ctypes.data,
+                       nu_arr.ctypes.data, k + 1)
+                    if want[:, nus].tobytes() != got[:, nus].tobytes():
+                        return False
+    return True
+
+
 _capsule_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
     ("PyCapsule_GetName", ctypes.pythonapi))
 _capsule_pointer = ctypes.PYFUNCTYPE(_p, ctypes.py_object, ctypes.c_char_p)(
@@ -369,7 +410,14 @@ def _load(out_dir: Path) -> Kernel:
     prepare.argtypes = [ctypes.POINTER(_System)]
     prepare.restype = None
     lib.vk_sizeof_xop.restype = _i64
-    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()))
+    bspline = lib.vk_bspline
+    bspline.argtypes = [_p, _i64, _p, _i64, _p, _i64, _p, _i64, _f64, _f64, _p, _p, _i64]
+    bspline.restype = None
+    hold = lib.vk_hold
+    hold.argtypes = [_p, _p, _i64, _p, _i64, _p, _i64]
+    hold.restype = None
+    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
+                  bspline if _self_check_bspline(bspline) else None, hold)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -671,13 +719,26 @@ def _run(
     s.rec_pos = 0
     s.t0, s.h, s.n_steps = grid.start, grid.step, n
     s.track = ctypes.addressof(tracker) if tracker is not None else None
+    # the record is converted to SI as it is written (while the row is in cache), not in a
+    # second pass over the whole record by build_result
+    si_a, si_b, _units = wired.si_record()
+    s.rec_a, s.rec_b = _ptr(si_a), _ptr(si_b)
     kernel.prepare(ctypes.byref(s))
+
+    splines = _native_splines(kernel, profile, bindings)
+    # one buffer for every chunk's inputs (the kernel reads it during the call only): a fresh
+    # array per chunk would have the OS zero CHUNK x n_bind x 8 bytes of new pages each time
+    chunk_buf = np.empty((CHUNK, len(bindings))) if splines is not None else None
 
     def profile_chunk(k0: int) -> FloatArray:
         # the same arithmetic as the Python path's chunks
         assert profile is not None
         times = grid.times(k0, min(k0 + CHUNK, n + 1))
-        return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
+        if splines is None or not (times[0] >= profile.start and times[-1] <= profile.stop):
+            return np.ascontiguousarray(profile_inputs(profile, bindings, times, bind_a, bind_b))
+        assert chunk_buf is not None
+        return _native_inputs(kernel, profile, bindings, splines, times, bind_a, bind_b,
+                              out=chunk_buf[: len(times)])
 
     def call(k_begin: int, k_end: int, chunk: FloatArray | None, k0: int, flags: int) -> None:
         code = kernel.run(ctypes.byref(s), k_begin, k_end, _ptr(chunk), k0, flags)
@@ -721,7 +782,7 @@ def _run(
         if r == 0 or rec_k[r - 1] != k:
             rec_k = rec_k.copy()
             rec_k[r] = k
-            data[r] = values[slots]
+            data[r] = values[slots] * si_a + si_b
             loop_iter[r] = iterations[:n_loops]
             loop_res[r] = residuals[:n_loops]
             node_res[r] = node_residuals(wired, values)
@@ -733,8 +794,95 @@ def _run(
         assert r == n_rec
     return build_result(
         wired, grid, rec_k[:r], data[:r], loop_iter[:r], loop_res[:r], node_res[:r],
-        wall_time=0.0, terminated=terminated, engine={"name": "native"},
+        wall_time=0.0, terminated=terminated, engine={"name": "native"}, si=True,
     )
+
+
+_Spline = tuple[FloatArray, FloatArray, int]
+#: Rows of profile inputs evaluated per block (78 inputs: 0.6 MB, inside the L2 cache).
+_INPUT_BLOCK = 1024
+
+
+def _native_splines(kernel: Kernel, profile: ProfileLike | None,
+                    bindings: Sequence[Any]) -> dict[str, _Spline] | None:
+    """The whole-series B-splines (knots, coefficients, degree) of the bound channels of a
+    :class:`vib.profile.Profile`, which ``vk_bspline`` evaluates instead of scipy (the same
+    bits: :func:`_self_check_bspline`), and the ``hold`` channels (sample times, samples, -1)
+    that ``vk_hold`` looks up; None when there are none or the kernel has no ``vk_bspline``."""
+    from vib.profile import Profile  # vib.profile imports scipy lazily; so does this
+
+    if kernel.bspline is None or not isinstance(profile, Profile):
+        return None
+    out: dict[str, _Spline] = {}
+    curves = getattr(profile, "_curves", {})
+    for binding in bindings:
+        curve = curves.get(binding.channel)
+        if curve is not None and curve.treatment == "hold" and kernel.hold is not None:
+            times = np.ascontiguousarray(curve.times, dtype=np.float64)
+            held = np.ascontiguousarray(curve.values, dtype=np.float64)
+            if times.ndim == 1 and times.size >= 1 and held.shape == times.shape:
+                out[binding.channel] = (times, held, -1)  # degree -1: hold the samples
+            continue
+        spline = getattr(curve, "spline", None)
+        if curve is None or spline is None or curve.treatment not in ("interpolate", "smooth"):
+            continue
+        c = np.asarray(spline.c)
+        if c.ndim != 1 or c.dtype != np.float64 or spline.k != curve.degree or not 0 <= spline.k <= 31:
+            continue
+        t = np.ascontiguousarray(spline.t, dtype=np.float64)
+        if t.size - spline.k - 1 != c.size or t.size < 2 * spline.k + 2:
+            continue
+        out[binding.channel] = (t, np.ascontiguousarray(c), int(spline.k))
+    return out or None
+
+
+def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any],
+                   splines: Mapping[str, _Spline], times: FloatArray, a: FloatArray,
+                   b: FloatArray, out: FloatArray | None = None) -> FloatArray:
+    """:func:`vib.stepping.profile_inputs` with the splines evaluated by ``vk_bspline``
+    (``times`` inside the profile: nothing is clipped, no derivative zeroed outside), the
+    other channels by ``profile.evaluate``; the same bits. ``out``: a C-contiguous
+    ``(len(times), len(bindings))`` array to fill (default a new one)."""
+    if out is None:
+        out = np.empty((len(times), len(bindings)))
+    assert out.shape == (len(times), len(bindings))
+    assert out.flags.c_contiguous
+    done: dict[tuple[str, int], int] = {}
+    native: dict[str, list[tuple[int, int]]] = {}  # channel -> (derivative, column)
+    copies: list[tuple[int, int]] = []
+    for j, binding in enumerate(bindings):
+        key = (binding.channel, binding.derivative)
+        if key in done:
+            copies.append((j, done[key]))
+            continue
+        done[key] = j
+        found = splines.get(binding.channel)
+        if found is not None and found[2] == -1 and binding.derivative == 0:
+            held_t, held_v, _k = found
+            kernel.hold(held_t.ctypes.data, held_v.ctypes.data, held_t.size, times.ctypes.data,
+                        times.size, out[:, j:].ctypes.data, len(bindings))
+        elif found is not None and binding.derivative <= found[2]:
+            native.setdefault(binding.channel, []).append((binding.derivative, j))
+        else:
+            out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
+    plans = [(splines[channel], np.array([d for d, _j in wanted], dtype=np.int64),
+              np.array([j for _d, j in wanted], dtype=np.int64)) for channel, wanted in native.items()]
+    width = len(bindings)
+    # by blocks of rows, every channel per block: the block of `out` stays in cache (a whole
+    # column per call would write one cache line per row and column)
+    for r0 in range(0, len(times), _INPUT_BLOCK):
+        r1 = min(r0 + _INPUT_BLOCK, len(times))
+        x_at = times.ctypes.data + 8 * r0
+        out_at = out.ctypes.data + 8 * r0 * width
+        for (t, c, k), nus, cols in plans:
+            kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, nus.ctypes.data, nus.size,
+                           x_at, r1 - r0, profile.start, profile.stop, out_at, cols.ctypes.data,
+                           width)
+    for j, src in copies:
+        out[:, j] = out[:, src]
+    out *= a  # in place: the same operations as out * a + b, no second array
+    out += b
+    return out
 
 
 def _raise(

@@ -41,7 +41,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 7
+#define VK_ABI_VERSION 9
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -186,6 +186,10 @@ typedef struct vk_system {
     int64_t n_steps;
     vk_error err;
     vk_track *track;         /* NULL, or shared memory the parent reads after a crash */
+    /* NULL: record the slots' values as they are; else record rec_a[i] * value + rec_b[i]
+       (the SI conversion of vib.stepping.build_result, the same two roundings) */
+    const double *rec_a;
+    const double *rec_b;
 } vk_system;
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
@@ -613,7 +617,11 @@ static void record(vk_system *s) {
     const double *v = s->values;
     int64_t i, j;
     double *out = s->rec_values + row * s->n_rec_slots;
-    for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    if (s->rec_a != NULL) {
+        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]] * s->rec_a[i] + s->rec_b[i];
+    } else {
+        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    }
     for (i = 0; i < s->n_loops; i++) {
         s->rec_iterations[row * s->n_loops + i] = s->iterations[i];
         s->rec_residuals[row * s->n_loops + i] = s->residuals[i];
@@ -699,4 +707,160 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
         if (rc != VK_OK) return rc;
     }
     return VK_OK;
+}
+
+/*
+ * Profile splines: a B-spline of degree k (knots t[0..len_t), coefficients c[0..len_t-k-1))
+ * and its derivatives nus[0..n_nu) at the n times x; derivative nus[q] at x[i] goes to
+ * out[i * stride + cols[q]].
+ *
+ * The same operations, in the same order, as scipy.interpolate.BSpline.__call__(x, nu) with
+ * extrapolate=True (scipy's fitpack::_evaluate_spline, _find_interval and _deBoor_D): the
+ * knot interval l with t[l] <= x < t[l+1] is searched from the previous one, the k+1 non-zero
+ * B-splines of degree k-nu come from the Cox-de Boor recursion, nu derivative steps follow,
+ * and the value is 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right. So the bits are
+ * scipy's (vib.kernel checks it against scipy before using it). The recursion steps that
+ * several derivatives share (the first k - max(nus) ones) are done once per time, which
+ * changes no operation of any of them. Each x is first clipped to [lo, hi], as
+ * vib.profile.Profile.evaluate does.
+ */
+static inline void bspline_steps(const double *t, int64_t l, double xv, double *b,
+                                 int64_t from, int64_t to) {
+    /* Cox-de Boor steps from+1 .. to: b[0..to] from b[0..from] */
+    int64_t j, m;
+    for (j = from + 1; j <= to; j++) {
+        double carry = 0.0;
+        for (m = 1; m <= j; m++) {
+            double tb = t[l + m], ta = t[l + m - j], w;
+            if (tb == ta) {
+                b[m - 1] = carry;
+                carry = 0.0;
+                continue;
+            }
+            w = b[m - 1] / (tb - ta);
+            b[m - 1] = carry + w * (tb - xv);
+            carry = w * (xv - ta);
+        }
+        b[j] = carry;
+    }
+}
+
+VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64_t k,
+                          const int64_t *nus, int64_t n_nu, const double *x, int64_t n,
+                          double lo, double hi, double *out, const int64_t *cols,
+                          int64_t stride) {
+    double shared[32], b[32];
+    int64_t last = len_t - k - 1; /* t[last] is the right end of the base interval */
+    int64_t l = k;
+    int64_t i, j, m, q, base = k;
+    if (k < 0 || k > 31 || last <= k || n_nu < 1) {
+        return;
+    }
+    for (q = 0; q < n_nu; q++) {
+        if (nus[q] < 0 || nus[q] > k) return;
+        if (k - nus[q] < base) base = k - nus[q];
+    }
+    for (i = 0; i < n; i++) {
+        double xv = x[i];
+        if (xv < lo) {
+            xv = lo;
+        }
+        if (xv > hi) {
+            xv = hi;
+        }
+        if (xv != xv) {
+            for (q = 0; q < n_nu; q++) out[i * stride + cols[q]] = xv;
+            continue;
+        }
+        /* the interval: the largest l in [k, last) with t[l] <= x, or k (scipy's
+           _find_interval, which walks from the last one; the first time of a call is
+           bisected instead, which finds the same l) */
+        if (i == 0) {
+            int64_t a = k, z = last - 1; /* t[a] <= xv, or a == k */
+            while (a < z) {
+                const int64_t mid = a + (z - a + 1) / 2;
+                if (t[mid] <= xv) {
+                    a = mid;
+                } else {
+                    z = mid - 1;
+                }
+            }
+            l = a;
+        }
+        if (!(k < l && l < last)) {
+            l = k;
+        }
+        while (xv < t[l] && l != k) {
+            l--;
+        }
+        l++;
+        while (xv >= t[l] && l != last) {
+            l++;
+        }
+        l--;
+        shared[0] = 1.0;
+        bspline_steps(t, l, xv, shared, 0, base);
+        for (q = 0; q < n_nu; q++) {
+            int64_t nu = nus[q];
+            double acc;
+            for (j = 0; j <= base; j++) b[j] = shared[j];
+            /* the remaining k - nu standard steps, then nu derivative steps */
+            bspline_steps(t, l, xv, b, base, k - nu);
+            for (j = k - nu + 1; j <= k; j++) {
+                double carry = 0.0;
+                for (m = 1; m <= j; m++) {
+                    double tb = t[l + m], ta = t[l + m - j], w;
+                    if (tb == ta) {
+                        b[m - 1] = carry;
+                        carry = 0.0;
+                        continue;
+                    }
+                    w = (double)j * b[m - 1] / (tb - ta);
+                    b[m - 1] = carry - w;
+                    carry = w;
+                }
+                b[j] = carry;
+            }
+            acc = 0.0;
+            for (j = 0; j <= k; j++) {
+                acc = acc + c[l + j - k] * b[j];
+            }
+            out[i * stride + cols[q]] = acc;
+        }
+    }
+}
+
+/*
+ * Profile channels treated `hold`: out[i * stride] = values[j], j the last sample with
+ * times[j] <= x[i] (0 before the first), i.e. numpy's
+ * values[clip(searchsorted(times, x, side="right") - 1, 0, n_samples - 1)]; a NaN x sorts
+ * after every sample, as in numpy. No arithmetic: the bits are the samples'.
+ */
+VK_EXPORT void vk_hold(const double *times, const double *values, int64_t n_samples,
+                       const double *x, int64_t n, double *out, int64_t stride) {
+    int64_t i;
+    if (n_samples < 1) {
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        const double xv = x[i];
+        int64_t lo = 0, hi = n_samples; /* first index with times[index] > xv, in [lo, hi] */
+        if (xv != xv) {
+            lo = n_samples;
+        } else {
+            while (lo < hi) {
+                const int64_t mid = lo + (hi - lo) / 2;
+                if (times[mid] <= xv) {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+        }
+        lo -= 1;
+        if (lo < 0) {
+            lo = 0;
+        }
+        out[i * stride] = values[lo];
+    }
 }
