@@ -28,10 +28,10 @@ from vib.errors import FMULoadError
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("numpy", "scipy", "pandas", "fmpy", "pyarrow", "matplotlib", "pydantic")
 
-#: Commands whose help must stay light. ``report`` is left out: its parser lives in
-#: vib.report, which imports numpy at module top.
+#: Commands whose help must stay light (every command: check's and report's parsers live in
+#: vib.check_cli and vib.report_cli, away from the packages they run).
 LIGHT_COMMANDS = ("build-fmus", "inspect", "validate", "run", "compare", "plot-profile", "check",
-                  "export-ssp", "criteria")  # fmt: skip
+                  "export-ssp", "criteria", "report")  # fmt: skip
 
 
 def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:

@@ -310,35 +310,54 @@ def run_child(
     return result.architecture.name, result.n_steps, result.wall_time, summary
 
 
+def run_manifest_child(
+    manifest: Path, fmi_version: int | None, out: Path, profile: Path | None, force: bool,
+    grid: tuple[float | None, float | None, float | None], engine: str, as_json: bool,
+) -> tuple[str, int, float, str]:
+    """All of ``vib run`` after its argument checks, in the isolated child.
+
+    The parent imports neither pydantic nor numpy (one interpreter start: the child is forked
+    from it, :func:`vib.isolation.run_isolated` ``fork=True``): the run folder is checked,
+    the manifest loaded and validated here, in the order ``vib run`` always had (refused
+    before any simulation time is spent); bad input comes back as the same VibError. Returns
+    the architecture's name, the steps, the wall time and the text to print (the summary as
+    JSON, or the criteria table).
+    """
+    from vib.manifest import load_architecture
+    from vib.record import check_run_folder, check_writable_folder, summary_model
+
+    check_run_folder(out, force=force)
+    check_writable_folder(out, "run folder")
+    arch = load_architecture(manifest)
+    if fmi_version:
+        arch = arch.with_fmi_version(fmi_version)
+    name, n_steps, wall, summary = run_child(arch, out, profile, force, grid, engine)
+    text = _json(summary) if as_json else _format_criteria(summary_model(summary))
+    return name, n_steps, wall, text
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from vib.errors import VibError
     from vib.isolation import run_isolated
-    from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder, summary_model
 
     out = args.out or Path("runs") / Path(args.manifest).stem
     if args.start is not None and args.stop is not None and args.stop <= args.start:
         msg = f"--stop {args.stop:g} must be after --start {args.start:g}"
         raise VibError(msg)
-    check_run_folder(out, force=args.force)  # refuse before spending the simulation time
-    check_writable_folder(out, "run folder")
-    arch = load_architecture(args.manifest)
-    if args.fmi_version:
-        arch = arch.with_fmi_version(args.fmi_version)
-    # in a child process: a crashing or hanging FMU ends the run with a message, not vib
+    # in a child process: a crashing or hanging FMU ends the run with a message, not vib;
+    # it also checks the folder and loads the manifest (this process stays light)
     try:
-        name, n_steps, wall, summary = run_isolated(
-            run_child, arch, out, args.profile, args.force, (args.start, args.stop, args.step), args.engine,
-            timeout=args.timeout, memory_limit_mb=args.memory_limit,
+        name, n_steps, wall, text = run_isolated(
+            run_manifest_child, args.manifest, args.fmi_version, out, args.profile, args.force,
+            (args.start, args.stop, args.step), args.engine, args.json,
+            timeout=args.timeout, memory_limit_mb=args.memory_limit, fork=True,
         )
     except _run_failures() as e:
         print(f"vib run: the run failed: {e}", file=sys.stderr)
         return 1
-    if args.json:
-        print(_json(summary))
-        return 0
-    print(f"{name}: {n_steps} steps in {wall:.2f} s -> {out}")
-    print(_format_criteria(summary_model(summary)))
+    if not args.json:
+        print(f"{name}: {n_steps} steps in {wall:.2f} s -> {out}")
+    print(text)
     return 0
 
 
@@ -444,11 +463,12 @@ def _cmd_plot_profile(args: argparse.Namespace) -> int:
 #: Subcommands whose parsers live in other modules: ``vib --help`` lists them with this help
 #: and imports nothing; their full parser is built only when the command is given. vib.check
 #: reads FMUs through numpy and fmpy, so its parser lives in the light vib.check_cli (``vib
-#: check --help`` imports neither); vib.report imports numpy, vib.ssp lxml and pydantic.
+#: check --help`` imports neither); vib.report (numpy, matplotlib) likewise in vib.report_cli;
+#: vib.ssp imports lxml and pydantic.
 _LAZY_COMMANDS = {
     "check": ("vib.cli", "_add_check_parser",
               "check a (supplier) FMU: archive, model description, binary, role contract, smoke run"),
-    "report": ("vib.report", "add_report_parser",
+    "report": ("vib.cli", "_add_report_parser",
                "write an HTML report with figures for a study or a run folder"),
     # its parser is below (vib.ssp imports lxml and pydantic: ``export-ssp --help`` needs neither)
     "export-ssp": ("vib.cli", "add_ssp_parser",
@@ -468,6 +488,18 @@ def _add_check_parser(subparsers: Any) -> None:
     from vib.check_cli import add_check_parser
 
     add_check_parser(subparsers, _cmd_check)
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from vib.report import report_command
+
+    return report_command(args)
+
+
+def _add_report_parser(subparsers: Any) -> None:
+    from vib.report_cli import add_report_parser
+
+    add_report_parser(subparsers, _cmd_report)
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:

@@ -3,8 +3,9 @@
 FMUs are native code from suppliers: a segfault, an ``abort()``, an endless ``doStep`` or a
 runaway allocation in one of them must end *that run* with a clear error and leave the
 caller (a study, ``vib check``) running. :func:`run_isolated` runs ``fn(*args, **kwargs)``
-in a fresh child process ("forkserver" start method where available, else "spawn"; never
-plain fork, since fmpy changes the working directory and FMUs keep process-global state):
+in a fresh child process ("forkserver" start method where available, else "spawn"; plain
+fork only of a light process that has loaded no FMU, ``fork=True``, since fmpy changes the
+working directory and FMUs keep process-global state):
 
 * a **wall-clock timeout** kills the child and raises :class:`~vib.errors.RunTimeoutError`
   with the limit and the last simulated time. Its clock starts when the child is *ready*:
@@ -195,8 +196,29 @@ def _die_with_parent(temp_dir: str) -> None:
             libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
 
 
-def _context() -> Any:
-    """The forkserver context (children start in milliseconds), else spawn."""
+def _light_process() -> bool:
+    """True when forking this process is as safe as the forkserver and cheaper.
+
+    A process that has imported neither numpy nor fmpy (so it has loaded no FMU and changed
+    no working directory for one) and runs a single thread (``vib run``'s parent): forking it
+    gives a child as clean as the forkserver's, without starting a second interpreter that
+    imports vib's whole simulation tree before the first child can fork. Linux only.
+    """
+    return (
+        sys.platform.startswith("linux")
+        and "fork" in multiprocessing.get_all_start_methods()
+        and not any(m in sys.modules for m in ("numpy", "fmpy"))
+        and threading.active_count() == 1
+    )
+
+
+def _context(*, fork: bool = False) -> Any:
+    """The forkserver context (children start in milliseconds), else spawn.
+
+    ``fork=True``: plain fork when :func:`_light_process` allows it (see :func:`run_isolated`).
+    """
+    if fork and _light_process():
+        return multiprocessing.get_context("fork")
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(_PRELOAD)
@@ -274,11 +296,14 @@ def _child_main(
     log_level: int,
     temp_dir: str,
     umask: int,
+    preload: tuple[str, ...] = (),
 ) -> None:
     global _CONTEXT  # one isolated run per child process
     os.umask(umask)  # the caller's, not the forkserver's of when it started
     # Ctrl-C goes to the whole process group: the parent decides, and kills this child
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # a child forked from vib's process has its SIGTERM handler (vib.cli): the default here
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     _die_with_parent(temp_dir)
     os.environ.clear()
     os.environ.update(environ)
@@ -292,6 +317,8 @@ def _child_main(
     root.setLevel(log_level)
     _CONTEXT = IsolationContext(tracker, conn)
     try:
+        for module in preload:  # a forked child: what the forkserver would have mapped already
+            importlib.import_module(module)
         if memory_limit_mb is not None:
             _limit_memory(memory_limit_mb)
         _send(conn, ("started",))
@@ -423,7 +450,11 @@ class _Run:
 
 def new_tracker() -> Tracker:
     """A tracker in shared memory (instance -1, time NaN) for :func:`run_isolated`."""
-    tracker = _context().RawValue(Tracker)
+    return _new_tracker(_context())
+
+
+def _new_tracker(ctx: Any) -> Tracker:
+    tracker = ctx.RawValue(Tracker)
     tracker.instance = -1
     tracker.time = math.nan
     return tracker  # type: ignore[no-any-return]
@@ -451,6 +482,7 @@ def run_isolated(
     progress_tracker: Tracker | None = None,
     startup_timeout: float = STARTUP_TIMEOUT,
     cancel: threading.Event | None = None,
+    fork: bool = False,
     **kwargs: Any,
 ) -> T:
     """Run ``fn(*args, **kwargs)`` in a child process and return its result.
@@ -481,6 +513,13 @@ def run_isolated(
     cancel
         An event another thread sets to stop the run: the child is killed and
         ``KeyboardInterrupt`` is raised (an interrupted study stops its runs with it).
+    fork
+        Fork the child from this process, when it is light (has imported neither numpy nor
+        fmpy and runs one thread; Linux), instead of from the forkserver: for a single run
+        (``vib run``) this saves starting a second interpreter that imports vib's whole
+        simulation tree. The child then imports what ``fn`` needs itself; under a memory
+        limit it first imports the forkserver's preload modules, so that the limit caps the
+        same growth as in a forkserver child. Otherwise (a heavy process) the forkserver.
 
     Returns
     -------
@@ -518,8 +557,10 @@ def run_isolated(
     if memory_limit_mb is not None and not memory_limit_mb > 0:
         msg = f"memory_limit_mb must be a positive number of megabytes (got {memory_limit_mb!r})"
         raise ValueError(msg)
-    ctx = _context()
-    tracker = progress_tracker if progress_tracker is not None else new_tracker()
+    ctx = _context(fork=fork)
+    forked = ctx.get_start_method() == "fork"
+    preload = tuple(_PRELOAD[1:]) if forked and memory_limit_mb is not None else ()
+    tracker = progress_tracker if progress_tracker is not None else _new_tracker(ctx)
     receiver, sender = ctx.Pipe(duplex=False)
     run = _Run(fn, limit, memory_limit_mb, auto=auto)
     temp_dir = tempfile.mkdtemp(prefix="vib-isolated-")
@@ -527,7 +568,7 @@ def run_isolated(
         target=_child_main,
         args=(
             sender, tracker, fn, args, kwargs, memory_limit_mb, dict(os.environ),
-            logging.getLogger().getEffectiveLevel(), temp_dir, current_umask(),
+            logging.getLogger().getEffectiveLevel(), temp_dir, current_umask(), preload,
         ),
         name=f"vib-isolated-{getattr(fn, '__name__', 'run')}",
         daemon=True,

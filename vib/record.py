@@ -239,7 +239,7 @@ def write_run(
     model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
     check_run_folder(out_dir, force=force)
     out_dir.mkdir(parents=True, exist_ok=True)
-    arrays = [pa.array(result.time)] + [pa.array(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
+    arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     meta = ParquetMeta(
         schema_version=SCHEMA_VERSION,
         vib_version=__version__,
@@ -252,18 +252,33 @@ def write_run(
     atomic_write_bytes(out_dir / "timeseries.parquet", sink.getvalue().to_pybytes())
     # per recorded point: Newton iterations and residual of every loop, node residuals
     names = ["time"]
-    stats = [pa.array(result.time)]
+    stats = [_arrow(result.time)]
     for j, loop in enumerate(result.loop_names):
         names += [f"{loop}.iterations", f"{loop}.residual"]
-        stats += [pa.array(result.loop_iterations[:, j]), pa.array(result.loop_residuals[:, j])]
+        stats += [_arrow(result.loop_iterations[:, j]), _arrow(result.loop_residuals[:, j])]
     for j, node in enumerate(result.node_names):
         names.append(f"{node}.residual")
-        stats.append(pa.array(result.node_residuals[:, j]))
+        stats.append(_arrow(result.node_residuals[:, j]))
     sink = pa.BufferOutputStream()
     pq.write_table(pa.Table.from_arrays(stats, names=names), sink, compression="zstd")
     atomic_write_bytes(out_dir / "loops.parquet", sink.getvalue().to_pybytes())
     _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
+
+
+def _arrow(values: npt.NDArray[Any]) -> Any:
+    """A numpy column as an Arrow array, without importing pandas.
+
+    ``pyarrow.array`` asks pandas whether a numpy array is a Series, importing it (0.4 to
+    0.8 s, more than a short run); a native-endian number column is wrapped as the same
+    array (same type, same buffer, no copy: the Parquet bytes are identical) instead.
+    """
+    import pyarrow as pa
+
+    a = np.ascontiguousarray(values)
+    if a.ndim == 1 and a.dtype.kind in "fiu" and a.dtype.isnative:
+        return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), len(a), [None, pa.py_buffer(a)])
+    return pa.array(a)
 
 
 def write_summary(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> RunSummary:
