@@ -71,6 +71,56 @@ def test_a_usage_error_imports_nothing_heavy() -> None:
 
 
 # ---------------------------------------------------------------------------------------
+# vib run: the parent stays light, its child loads, runs and reports (one interpreter start)
+
+
+def _error_text(err: str, command: str) -> str:
+    assert "Traceback" not in err
+    prefix = f"vib {command}: error: "
+    assert prefix in err, err
+    return err.split(prefix, 1)[1].strip()
+
+
+def test_vib_run_loads_and_reports_in_its_child(build_env, tmp_path) -> None:
+    from test_cli_run import write_case
+
+    manifest = write_case(tmp_path, 2)
+    out = tmp_path / "run"
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
+    assert rc == 0, err
+    # pydantic (the manifest), numpy (the run folder's checks), fmpy: all in the child
+    assert heavy == []
+    assert (out / "summary.json").is_file()
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out), "--json"])
+    assert rc == 2
+    assert heavy == []
+    assert _error_text(err, "run") == f"{out}: already holds a run (timeseries.parquet); use --force to overwrite it"
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [("- engine.omega_out -> gen.omega", "- engine.omega_out -> gen.no_such_input"),
+     ("gen: {fmu: Generator,", "gen: {fmu: NoSuchFMU,"),
+     ("grid: {step: 0.5}", "grid: {step: -0.5}")],
+    ids=["unknown-variable", "unknown-fmu", "bad-grid"],
+)
+def test_vib_run_refuses_bad_input_as_validate_does(build_env, tmp_path, old: str, new: str) -> None:
+    from test_cli_run import write_case
+
+    manifest = write_case(tmp_path, 2)
+    text = manifest.read_text()
+    assert old in text
+    manifest.write_text(text.replace(old, new))
+    rc_v, _, err_v = _imported_by(["validate", str(manifest)])
+    out = tmp_path / "run"
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
+    assert (rc_v, rc) == (2, 2)
+    assert heavy == []
+    assert _error_text(err, "run") == _error_text(err_v, "validate")
+    assert not (out / "summary.json").exists()
+
+
+# ---------------------------------------------------------------------------------------
 # Exit codes: 64 for a command line that does not parse, 2 for a refused value
 
 
