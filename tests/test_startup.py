@@ -372,3 +372,31 @@ def test_without_the_plan_cache_every_plan_loads_the_profile(build_env, tmp_path
     assert _seed_plan(tmp_path, profile) == _seed_plan(tmp_path, profile)
     assert loads == ["seed_example", "seed_example"]
     assert not (tmp_path / "cache").exists()
+
+
+# ---------------------------------------------------------------------------------------
+# comparison.csv without pandas: the same bytes as pandas writes
+
+
+@pytest.mark.parametrize(
+    "rows",
+    [
+        [{"architecture": "a", "parameters": "", "e_J": 8782.083248123, "n": 3, "fuel_kg": 0.0},
+         {"architecture": "b,c", "parameters": 'x="1"', "e_J": 1e-12, "n": 4, "fuel_kg": 2.5e20}],
+        # a key missing in a row, None and NaN among numbers, ints turned float by a gap
+        [{"a": "x", "f": None, "i": 1, "g": float("nan")}, {"a": None, "i": None, "f": 1.0, "g": float("inf")},
+         {"a": "multi\nline", "f": 12345678901.5, "g": -0.1}],
+        # an all-None column, ints beside floats, text with a quote
+        [{"p": None, "m": 1, "t": 'say "hi"'}, {"p": None, "m": 2.25, "t": ""}],
+        # columns left to pandas: booleans, text beside numbers
+        [{"b": True, "s": "x"}, {"b": False, "s": 1.5}],
+        [],
+    ],
+    ids=["study-like", "gaps", "none-column", "pandas-kinds", "empty"],
+)
+def test_comparison_csv_is_what_pandas_writes(rows: list[dict[str, Any]]) -> None:
+    import pandas as pd
+
+    from vib.study import CSV_FLOAT_FORMAT, comparison_csv
+
+    assert comparison_csv(rows) == pd.DataFrame(rows).to_csv(index=False, float_format=CSV_FLOAT_FORMAT)

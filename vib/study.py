@@ -1030,15 +1030,62 @@ def _rank_key(row: Mapping[str, Any]) -> tuple[float, float, float]:
 
 def write_comparison(result: StudyResult) -> tuple[Path, Path]:
     """Write comparison.csv (plan order) and comparison.md (ranked)."""
-    import pandas as pd  # pandas only when a table is written
-
     rows = comparison_rows(result)
-    df = pd.DataFrame(rows)
     csv = result.out_dir / "comparison.csv"
-    atomic_write_bytes(csv, df.to_csv(index=False, float_format="%.10g").encode())
+    atomic_write_bytes(csv, comparison_csv(rows).encode())
     md = result.out_dir / "comparison.md"
     atomic_write_bytes(md, markdown_table(rows).encode())
     return csv, md
+
+
+#: Float format of comparison.csv (``%``-style, as pandas' ``to_csv(float_format=...)``).
+CSV_FLOAT_FORMAT = "%.10g"
+
+
+def comparison_csv(rows: Sequence[Mapping[str, Any]]) -> str:
+    """comparison.csv's text: what ``pandas.DataFrame(rows).to_csv(index=False,
+    float_format=CSV_FLOAT_FORMAT)`` writes, without importing pandas (0.5 s or more: most of
+    the re-run of a finished study).
+
+    Columns in the order of first appearance; a column of numbers (int, float, None) is
+    written as pandas' float column (``%.10g``, empty for None and NaN) or, all ints, as
+    integers; a column of strings and None as text (empty for None). Any other column
+    (booleans, mixed text and numbers, ...) is left to pandas, for the whole table, so the
+    bytes are the same either way (``tests/test_startup.py`` compares them).
+    """
+    import csv
+    import io
+
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    kinds = [_csv_kind([r.get(c) for r in rows]) for c in columns]
+    if not rows or None in kinds:
+        import pandas as pd  # a table pandas' own rules must write
+
+        return str(pd.DataFrame(list(rows)).to_csv(index=False, float_format=CSV_FLOAT_FORMAT))
+
+    def cell(v: Any, kind: str | None) -> str:
+        if v is None or (kind == "float" and math.isnan(v)):
+            return ""
+        return CSV_FLOAT_FORMAT % v if kind == "float" else str(v)
+
+    text = io.StringIO()
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(columns)
+    for r in rows:
+        writer.writerow([cell(r.get(c), k) for c, k in zip(columns, kinds, strict=True)])
+    return text.getvalue()
+
+
+def _csv_kind(values: Sequence[Any]) -> str | None:
+    """How pandas writes a column of these values: "float", "int", "text", or None (other)."""
+    present = [v for v in values if v is not None]
+    if all(isinstance(v, str) for v in present):
+        return "text"
+    if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in present):
+        return None
+    if len(present) == len(values) and all(isinstance(v, int) for v in present):
+        return "int" if all(-(2**63) <= v < 2**63 for v in present) else None
+    return "float"
 
 
 def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
