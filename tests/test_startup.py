@@ -28,10 +28,10 @@ from vib.errors import FMULoadError
 ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("numpy", "scipy", "pandas", "fmpy", "pyarrow", "matplotlib", "pydantic")
 
-#: Commands whose help must stay light. ``report`` is left out: its parser lives in
-#: vib.report, which imports numpy at module top.
+#: Commands whose help must stay light (every command: check's and report's parsers live in
+#: vib.check_cli and vib.report_cli, away from the packages they run).
 LIGHT_COMMANDS = ("build-fmus", "inspect", "validate", "run", "compare", "plot-profile", "check",
-                  "export-ssp", "criteria")  # fmt: skip
+                  "export-ssp", "criteria", "report")  # fmt: skip
 
 
 def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:
@@ -68,6 +68,56 @@ def test_a_usage_error_imports_nothing_heavy() -> None:
     assert rc == cli.EX_USAGE == 64
     assert heavy == []
     assert "unrecognized arguments: --no-such-flag" in err or "required: fmu" in err
+
+
+# ---------------------------------------------------------------------------------------
+# vib run: the parent stays light, its child loads, runs and reports (one interpreter start)
+
+
+def _error_text(err: str, command: str) -> str:
+    assert "Traceback" not in err
+    prefix = f"vib {command}: error: "
+    assert prefix in err, err
+    return err.split(prefix, 1)[1].strip()
+
+
+def test_vib_run_loads_and_reports_in_its_child(build_env, tmp_path) -> None:
+    from test_cli_run import write_case
+
+    manifest = write_case(tmp_path, 2)
+    out = tmp_path / "run"
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
+    assert rc == 0, err
+    # pydantic (the manifest), numpy (the run folder's checks), fmpy: all in the child
+    assert heavy == []
+    assert (out / "summary.json").is_file()
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out), "--json"])
+    assert rc == 2
+    assert heavy == []
+    assert _error_text(err, "run") == f"{out}: already holds a run (timeseries.parquet); use --force to overwrite it"
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [("- engine.omega_out -> gen.omega", "- engine.omega_out -> gen.no_such_input"),
+     ("gen: {fmu: Generator,", "gen: {fmu: NoSuchFMU,"),
+     ("grid: {step: 0.5}", "grid: {step: -0.5}")],
+    ids=["unknown-variable", "unknown-fmu", "bad-grid"],
+)
+def test_vib_run_refuses_bad_input_as_validate_does(build_env, tmp_path, old: str, new: str) -> None:
+    from test_cli_run import write_case
+
+    manifest = write_case(tmp_path, 2)
+    text = manifest.read_text()
+    assert old in text
+    manifest.write_text(text.replace(old, new))
+    rc_v, _, err_v = _imported_by(["validate", str(manifest)])
+    out = tmp_path / "run"
+    rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
+    assert (rc_v, rc) == (2, 2)
+    assert heavy == []
+    assert _error_text(err, "run") == _error_text(err_v, "validate")
+    assert not (out / "summary.json").exists()
 
 
 # ---------------------------------------------------------------------------------------
@@ -322,3 +372,31 @@ def test_without_the_plan_cache_every_plan_loads_the_profile(build_env, tmp_path
     assert _seed_plan(tmp_path, profile) == _seed_plan(tmp_path, profile)
     assert loads == ["seed_example", "seed_example"]
     assert not (tmp_path / "cache").exists()
+
+
+# ---------------------------------------------------------------------------------------
+# comparison.csv without pandas: the same bytes as pandas writes
+
+
+@pytest.mark.parametrize(
+    "rows",
+    [
+        [{"architecture": "a", "parameters": "", "e_J": 8782.083248123, "n": 3, "fuel_kg": 0.0},
+         {"architecture": "b,c", "parameters": 'x="1"', "e_J": 1e-12, "n": 4, "fuel_kg": 2.5e20}],
+        # a key missing in a row, None and NaN among numbers, ints turned float by a gap
+        [{"a": "x", "f": None, "i": 1, "g": float("nan")}, {"a": None, "i": None, "f": 1.0, "g": float("inf")},
+         {"a": "multi\nline", "f": 12345678901.5, "g": -0.1}],
+        # an all-None column, ints beside floats, text with a quote
+        [{"p": None, "m": 1, "t": 'say "hi"'}, {"p": None, "m": 2.25, "t": ""}],
+        # columns left to pandas: booleans, text beside numbers
+        [{"b": True, "s": "x"}, {"b": False, "s": 1.5}],
+        [],
+    ],
+    ids=["study-like", "gaps", "none-column", "pandas-kinds", "empty"],
+)
+def test_comparison_csv_is_what_pandas_writes(rows: list[dict[str, Any]]) -> None:
+    import pandas as pd
+
+    from vib.study import CSV_FLOAT_FORMAT, comparison_csv
+
+    assert comparison_csv(rows) == pd.DataFrame(rows).to_csv(index=False, float_format=CSV_FLOAT_FORMAT)
