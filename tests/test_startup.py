@@ -29,9 +29,9 @@ ROOT = Path(__file__).resolve().parents[1]
 HEAVY = ("numpy", "scipy", "pandas", "fmpy", "pyarrow", "matplotlib", "pydantic")
 
 #: Commands whose help must stay light (every command: check's and report's parsers live in
-#: vib.check_cli and vib.report_cli, away from the packages they run).
+#: vib.check_cli and vib.report_cli, optimize's in vib.cli, away from the packages they run).
 LIGHT_COMMANDS = ("build-fmus", "inspect", "validate", "run", "compare", "plot-profile", "check",
-                  "export-ssp", "criteria", "report")  # fmt: skip
+                  "export-ssp", "criteria", "report", "optimize")  # fmt: skip
 
 
 def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:

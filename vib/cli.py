@@ -132,6 +132,18 @@ def _workers(text: str) -> int:
     return value
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        msg = f"expected a whole number (got {text!r})"
+        raise argparse.ArgumentTypeError(msg) from None
+    if value < 1:
+        msg = f"must be at least 1 (got {text})"
+        raise argparse.ArgumentTypeError(msg)
+    return value
+
+
 def _megabytes(text: str) -> int:
     try:
         value = int(text)
@@ -473,7 +485,7 @@ _LAZY_COMMANDS = {
     # its parser is below (vib.ssp imports lxml and pydantic: ``export-ssp --help`` needs neither)
     "export-ssp": ("vib.cli", "add_ssp_parser",
                    "write an architecture as an SSP 1.0 archive (SSD + SSV + FMUs)"),
-    "optimize": ("vib.optimize", "add_optimize_parser",
+    "optimize": ("vib.cli", "add_optimize_parser",
                  "size an architecture: optimise parameters and variants for objectives"),
 }
 
@@ -508,6 +520,56 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
     out = export_ssp(args.manifest, args.out, args.profile, force=args.force)
     print(f"wrote {out}")
     return 0
+
+
+def _cmd_optimize(args: argparse.Namespace) -> int:
+    from vib.optimize import optimize_command
+
+    return optimize_command(args)
+
+
+def add_optimize_parser(subparsers: Any) -> None:
+    """Register ``vib optimize`` (its work is in :mod:`vib.optimize`, imported when it runs)."""
+    p = subparsers.add_parser(
+        "optimize", help="size an architecture: optimise parameters and variants for objectives",
+        description="Vary component parameters (--vary comp.param=LO:HI[:int]) and design-space slots "
+        "(--space, --vary slot=A,B) to minimise one objective (differential evolution) or find the "
+        "Pareto set of several (NSGA-II), subject to --constraint. Each evaluation is a study run: "
+        "a rerun resumes and repeats nothing. See docs/optimize.md.",
+    )
+    p.add_argument("manifest", type=Path, nargs="?", default=None, help="architecture manifest (or give --space)")
+    p.add_argument("--space", type=Path, default=None, help="design space: its slots become categorical variables")
+    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
+    p.add_argument("--vary", action="append", default=[], metavar="COMP.PARAM=LO:HI[:int] | SLOT=A,B",
+                   help="a design variable (repeatable)")
+    p.add_argument("--objective", action="append", default=[], metavar="[max:]KEY",
+                   help="minimise KEY: fuel, fuel_percent, fuel_total, weight, weight_fuel, peak, average, "
+                   "energy, PROBE.peak|average|energy, domain:D.STAT, summary:PATH (repeatable: Pareto set)")
+    p.add_argument("--constraint", action="append", default=[], metavar="'KEY<=VALUE UNIT'",
+                   help="e.g. 'bus_1.peak <= 120 kW' (repeatable)")
+    p.add_argument("--out", type=Path, default=Path("optimization"), help="output folder (default: optimization)")
+    p.add_argument("--population", type=_count, default=None, metavar="N",
+                   help="designs per generation (default: max(8, 4 per variable))")
+    p.add_argument("--generations", type=_count, default=20, metavar="N", help="generations at most (default 20)")
+    p.add_argument("--max-evaluations", type=_count, default=None, metavar="N",
+                   help="stop after N evaluations (a rerun with a larger N goes on)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
+    p.add_argument("--tol", type=float, default=1e-6, help="DE convergence: relative spread of the objective")
+    p.add_argument("--no-polish", action="store_true",
+                   help="one objective: skip the compass-search refinement of DE's best design")
+    p.add_argument("--workers", type=_workers, default=None, help="local runs at a time (default: cores)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS|FILE",
+                   help="Dask scheduler: tcp://host:8786 or its scheduler.json (docs/cluster.md)")
+    p.add_argument("--timeout", type=_timeout, default="auto", metavar="SECONDS",
+                   help="wall-clock limit per run [s]; 'auto' (default): derived from the grid; 'none': no limit "
+                   "(as vib compare)")
+    p.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
+                   help=f"memory limit per run [MB] (at least {MIN_MEMORY_MB})")
+    p.add_argument("--dry-run", action="store_true", help="check the problem and stop")
+    p.add_argument("--force", action="store_true", help="replace an optimization.json of another problem")
+    p.add_argument("--quiet", action="store_true", help="no progress")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(handler=_cmd_optimize)
 
 
 def add_ssp_parser(subparsers: Any) -> None:

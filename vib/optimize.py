@@ -63,9 +63,9 @@ __all__ = [
     "Problem",
     "Quantity",
     "Variable",
-    "add_optimize_parser",
     "load_problem",
     "optimize",
+    "optimize_command",
     "parse_constraint",
     "parse_objective",
     "parse_quantity",
@@ -1236,89 +1236,8 @@ def _result_data(problem: Problem, history: list[dict[str, Any]], described: dic
 # Command line (a lazy subcommand of vib.cli)
 
 
-#: The least --memory-limit [MB] (vib.cli.MIN_MEMORY_MB; not imported: cli is a later stage).
-MIN_MEMORY_MB = 64
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        msg = f"expected a whole number (got {text!r})"
-        raise argparse.ArgumentTypeError(msg) from None
-    if value < 1:
-        msg = f"must be at least 1 (got {text})"
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
-def _seconds_or_auto(text: str) -> float | str | None:
-    word = text.strip().lower()
-    if word in ("auto", "none"):
-        return None if word == "none" else "auto"
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not (math.isfinite(value) and value > 0):
-        msg = f"expected a positive number of seconds, 'auto' or 'none' (got {text!r})"
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
-def _megabytes(text: str) -> int:
-    value = _count(text)
-    if value < MIN_MEMORY_MB:
-        msg = f"must be at least {MIN_MEMORY_MB} MB (got {text}): loading the FMUs' and vib's libraries takes several MB"
-        raise argparse.ArgumentTypeError(msg)
-    return value
-
-
-def add_optimize_parser(sub: Any) -> None:
-    """Add ``vib optimize`` to the CLI's subparsers (a lazy command of :mod:`vib.cli`)."""
-    p = sub.add_parser(
-        "optimize", help="size an architecture: optimise parameters and variants for objectives",
-        description="Vary component parameters (--vary comp.param=LO:HI[:int]) and design-space slots "
-        "(--space, --vary slot=A,B) to minimise one objective (differential evolution) or find the "
-        "Pareto set of several (NSGA-II), subject to --constraint. Each evaluation is a study run: "
-        "a rerun resumes and repeats nothing. See docs/optimize.md.",
-    )
-    p.add_argument("manifest", type=Path, nargs="?", default=None, help="architecture manifest (or give --space)")
-    p.add_argument("--space", type=Path, default=None, help="design space: its slots become categorical variables")
-    p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
-    p.add_argument("--vary", action="append", default=[], metavar="COMP.PARAM=LO:HI[:int] | SLOT=A,B",
-                   help="a design variable (repeatable)")
-    p.add_argument("--objective", action="append", default=[], metavar="[max:]KEY",
-                   help="minimise KEY: fuel, fuel_percent, fuel_total, weight, weight_fuel, peak, average, "
-                   "energy, PROBE.peak|average|energy, domain:D.STAT, summary:PATH (repeatable: Pareto set)")
-    p.add_argument("--constraint", action="append", default=[], metavar="'KEY<=VALUE UNIT'",
-                   help="e.g. 'bus_1.peak <= 120 kW' (repeatable)")
-    p.add_argument("--out", type=Path, default=Path("optimization"), help="output folder (default: optimization)")
-    p.add_argument("--population", type=_count, default=None, metavar="N",
-                   help="designs per generation (default: max(8, 4 per variable))")
-    p.add_argument("--generations", type=_count, default=20, metavar="N", help="generations at most (default 20)")
-    p.add_argument("--max-evaluations", type=_count, default=None, metavar="N",
-                   help="stop after N evaluations (a rerun with a larger N goes on)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
-    p.add_argument("--tol", type=float, default=1e-6, help="DE convergence: relative spread of the objective")
-    p.add_argument("--no-polish", action="store_true",
-                   help="one objective: skip the compass-search refinement of DE's best design")
-    p.add_argument("--workers", type=_count, default=None, help="local runs at a time (default: cores)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS|FILE",
-                   help="Dask scheduler: tcp://host:8786 or its scheduler.json (docs/cluster.md)")
-    p.add_argument("--timeout", type=_seconds_or_auto, default="auto", metavar="SECONDS",
-                   help="wall-clock limit per run [s]; 'auto' (default): derived from the grid; 'none': no limit "
-                   "(as vib compare)")
-    p.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
-                   help=f"memory limit per run [MB] (at least {MIN_MEMORY_MB})")
-    p.add_argument("--dry-run", action="store_true", help="check the problem and stop")
-    p.add_argument("--force", action="store_true", help="replace an optimization.json of another problem")
-    p.add_argument("--quiet", action="store_true", help="no progress")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
-    p.set_defaults(handler=_cmd_optimize)
-
-
-def _cmd_optimize(args: argparse.Namespace) -> int:
+def optimize_command(args: argparse.Namespace) -> int:
+    """``vib optimize`` (its parser is :func:`vib.cli.add_optimize_parser`)."""
     if args.tol < 0 or not math.isfinite(args.tol):
         msg = f"--tol {args.tol}: expected a finite number >= 0"
         raise StudyError(msg)
