@@ -345,11 +345,11 @@ def test_neither_study_nor_run_folder(tmp_path: Path) -> None:
     bad = tmp_path / "bad"
     bad.mkdir()
     (bad / "study.json").write_text('{"runs": [\n  {"folder": "x",}\n]}')
-    with pytest.raises(ReportError, match=r"bad/study\.json:2: not valid JSON"):
+    with pytest.raises(ReportError, match=r"bad/study\.json:2:\d+: not valid JSON"):
         write_report(bad)
-    (bad / "study.json").write_text('{"runs": {}}')
+    (bad / "study.json").write_text('{"runs": {}}')  # read through vib.record: the field named
     with pytest.raises(ReportError,
-                       match=r"bad/study\.json: expected an object with a 'runs' list"):
+                       match=r"bad/study\.json: .*runs: Input should be a valid array"):
         write_report(bad)
     assert not (bad / "report").exists()
 

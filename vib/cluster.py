@@ -90,6 +90,7 @@ from typing import Any, NoReturn, Self
 
 from vib import __version__
 from vib.errors import StudyError, VibError
+from vib.fileio import atomic_write_bytes
 
 __all__ = [
     "PROGRESS_INTERVAL",
@@ -498,8 +499,6 @@ def _restore_paths(value: Any, worker_root: str, prepared: _Prepared) -> Any:
 
 def write_run_files(folder: str | Path, files: Mapping[str, bytes]) -> None:
     """Write a run folder from its files' bytes, ``summary.json`` last (the completion mark)."""
-    from vib.record import atomic_write_bytes
-
     out = Path(folder)
     order = [n for n in RUN_FILES if n in files] + sorted(set(files) - set(RUN_FILES))
     for name in sorted(order, key=lambda n: n == "summary.json"):
@@ -553,6 +552,9 @@ def _event(message: Any) -> ProgressEvent | None:
 
 def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[str, Any] | None, str | None]:
     """Log the worker's records and write the run folder; (status, summary, error)."""
+    # lazy: keeps `import vib.cluster` (Dask workers unpickling its tasks) free of numpy/pydantic
+    from vib.record import summary_model, write_summary
+
     worker_root = str(reply.get("root", ""))
     for data in reply.get("logs", ()):
         record = logging.makeLogRecord(_restore_paths(data, worker_root, prepared) if worker_root else data)
@@ -563,13 +565,18 @@ def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[s
         error = str(reply["error"])
         return "failed", None, _restore_paths(error, worker_root, prepared) if worker_root else error
     files = dict(reply["files"])
-    summary = _restore_paths(json.loads(files["summary.json"]), worker_root, prepared)
+    summary = _restore_paths(json.loads(files.pop("summary.json")), worker_root, prepared)
     provenance = summary.get("provenance")
     if isinstance(provenance, dict):
         provenance["manifest_digest"] = prepared.digest  # the worker hashed its temp paths
-    files["summary.json"] = (json.dumps(summary, indent=2, sort_keys=False) + "\n").encode()
+    try:
+        model = summary_model(summary)
+    except ValueError as e:
+        msg = f"{prepared.folder}: the worker returned a summary.json that does not match this vib's: {e}"
+        raise StudyError(msg) from None
     write_run_files(prepared.folder, files)
-    return "ok", summary, None
+    write_summary(Path(prepared.folder), model)  # last: it marks the run complete (as write_run)
+    return "ok", model.as_json(), None
 
 
 def run_remote(

@@ -49,6 +49,7 @@ __all__ = [
     "check_writable_folder",
     "current_umask",
     "file_mode",
+    "read_parquet_meta",
     "read_run",
     "read_run_error",
     "read_study_state",
@@ -470,6 +471,17 @@ def read_run_error(folder: str | Path) -> RunError | None:
     written_by = _writer(data, "vib_version")
     version = _schema_of(path, data.get("schema_version", 1), written_by)
     return _validated(RunError, data, path, version, written_by)
+
+
+def read_parquet_meta(path: str | Path, raw: Mapping[bytes, bytes] | None) -> ParquetMeta:
+    """The vib entries of ``timeseries.parquet``'s schema metadata ``raw`` (read from ``path``).
+
+    Raises
+    ------
+    VibError
+        As :func:`read_summary`.
+    """
+    return _read_parquet_meta(Path(path), raw)
 
 
 def _read_parquet_meta(path: Path, raw: Mapping[bytes, bytes] | None) -> ParquetMeta:

@@ -8,7 +8,6 @@ each would take about 1.5 GB as DataFrames; the report reads a few columns of a 
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -18,7 +17,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from vib.contract import RunSummary
+from vib.criteria import energy_curve
 from vib.errors import ProfileError, ReportError, VibError
+from vib.profile import load_profile
+from vib.record import read_parquet_meta, read_study_state, read_summary
 
 if TYPE_CHECKING:
     from vib.profile import Phase
@@ -60,13 +63,10 @@ class RunData:
             msg = f"{path}: has no 'time' column; was it written by vib run?"
             raise ReportError(msg)
         self.columns: tuple[str, ...] = tuple(n for n in names if n != "time")
-        meta = schema.metadata or {}
         try:
-            units = json.loads(meta.get(b"vib.units", b"{}"))
-        except json.JSONDecodeError as e:
-            msg = f"{path}: its vib.units metadata is not valid JSON: {e.msg}"
-            raise ReportError(msg) from e
-        self.units: Mapping[str, str] = {str(k): str(v) for k, v in units.items()}
+            self.units: Mapping[str, str] = read_parquet_meta(path, schema.metadata).units
+        except VibError as e:
+            raise ReportError(str(e)) from None
         self._cache: dict[str, FloatArray] = {}
 
     def __contains__(self, name: object) -> bool:
@@ -123,8 +123,11 @@ class Run:
     status: str  # "ok" | "failed" | "pending" | "unreadable"
     error: str = ""
     data: RunData | None = None
+    #: ``summary.json`` as JSON values (what the figures and tables read); ``contents`` is
+    #: the same as the typed :class:`vib.contract.RunSummary` for a run read from its folder
     summary: Mapping[str, Any] = field(default_factory=dict)
     parameters: str = ""
+    contents: RunSummary | None = None
 
     @property
     def ok(self) -> bool:
@@ -197,90 +200,62 @@ def column_texts(values: Sequence[float | None], digits: int = 4) -> list[str]:
     return texts
 
 
-def read_json(path: Path) -> Any:
+def _checked(read: Callable[[Path], Any], path: Path) -> Any:
+    """What ``read`` (a :mod:`vib.record` reader) returns, its error as a :class:`ReportError`."""
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as e:
-        msg = f"{path}: cannot read: {e}"
-        raise ReportError(msg) from e
-    except json.JSONDecodeError as e:
-        msg = f"{path}:{e.lineno}: not valid JSON: {e.msg}"
-        raise ReportError(msg) from e
+        return read(path)
+    except ReportError:
+        raise
+    except VibError as e:
+        raise ReportError(str(e)) from None
 
 
-def open_run_folder(folder: Path) -> tuple[RunData, Mapping[str, Any]]:
-    """A run folder's time series (unread) and its summary, checked as vib.record writes them."""
-    from vib.record import SCHEMA_VERSION
-
+def open_run_folder(folder: Path) -> tuple[RunData, RunSummary]:
+    """A run folder's time series (unread) and its summary, read through :mod:`vib.record`."""
     ts, sj = folder / "timeseries.parquet", folder / "summary.json"
     for p in (ts, sj):
         if not p.is_file():
             msg = f"{folder}: not a run folder: {p.name} is missing"
             raise ReportError(msg)
-    summary = read_json(sj)
-    if not isinstance(summary, dict):
-        msg = f"{sj}: not a vib run summary (a JSON object was expected)"
-        raise ReportError(msg)
-    version = summary.get("schema_version", 1)
-    if not isinstance(version, int) or isinstance(version, bool) or version < 1:
-        msg = f"{sj}: schema_version {version!r} is not a run-folder schema version"
-        raise ReportError(msg)
-    if version > SCHEMA_VERSION:
-        prov = summary.get("provenance")
-        written_by = prov.get("vib_version", "?") if isinstance(prov, dict) else "?"
-        msg = (f"{folder}: written by vib {written_by}, schema {version}; this vib reads schema "
-               f"{SCHEMA_VERSION} and older: upgrade vib to read it")
-        raise ReportError(msg)
-    if "criteria" not in summary:
-        msg = f"{sj}: has no 'criteria' section; was it written by vib run?"
-        raise ReportError(msg)
+    summary: RunSummary = _checked(read_summary, sj)
     return RunData(ts), summary
 
 
 def run_from_folder(
     folder: Path, status: str = "ok", architecture: str = "", profile: str = ""
 ) -> Run:
-    data, summary = open_run_folder(folder)
-    prof = (summary.get("provenance") or {}).get("profile") or {}
+    data, contents = open_run_folder(folder)
+    prof = contents.provenance.profile
     return Run(
         key="",
-        label=str(summary.get("label") or summary.get("architecture") or folder.name),
-        architecture=architecture or str(summary.get("architecture") or folder.name),
-        profile=profile or (Path(prof["file"]).stem if prof.get("file") else "-"),
+        label=contents.label or contents.architecture or folder.name,
+        architecture=architecture or contents.architecture or folder.name,
+        profile=profile or (Path(prof.file).stem if prof is not None and prof.file else "-"),
         folder=folder,
         status=status,
         data=data,
-        summary=summary,
-        parameters=" ".join(f"{k}={v}" for k, v in (summary.get("parameters") or {}).items()),
+        summary=contents.as_json(),
+        parameters=" ".join(f"{k}={v}" for k, v in contents.parameters.items()),
+        contents=contents,
     )
 
 
 def load_study(source: Path) -> list[Run]:
-    state = read_json(source / "study.json")
-    entries = state.get("runs") if isinstance(state, Mapping) else None
-    if not isinstance(entries, list):
-        msg = f"{source / 'study.json'}: expected an object with a 'runs' list"
-        raise ReportError(msg)
+    """The runs of a study folder, in ``study.json``'s order (read through :mod:`vib.record`)."""
+    state = _checked(read_study_state, source)
     runs: list[Run] = []
-    for i, entry in enumerate(entries):
-        if not isinstance(entry, Mapping) or "folder" not in entry:
-            msg = f"{source / 'study.json'}: runs[{i}]: expected an object with 'folder'"
-            raise ReportError(msg)
-        folder = source / str(entry["folder"])
-        status = str(entry.get("status", "pending"))
-        arch = str(entry.get("architecture", folder.name))
-        prof = str(entry.get("profile", "-"))
-        spec = entry.get("spec") or {}
-        params = " ".join(f"{k}={v}" for k, v in (spec.get("parameters") or []))
-        if status in ("ok", "skipped"):
+    for entry in state.runs:
+        folder = source / entry.folder
+        arch, prof = entry.architecture, entry.profile
+        params = " ".join(f"{k}={v}" for k, v in entry.spec.parameters)
+        if entry.status in ("ok", "skipped"):
             try:
                 run = run_from_folder(folder, "ok", arch, prof)
                 run.parameters = run.parameters or params
             except VibError as e:  # one broken run folder must not hide the others
                 run = Run("", arch, arch, prof, folder, "unreadable", str(e), parameters=params)
         else:
-            error = str(entry.get("error") or "")
-            run = Run("", arch, arch, prof, folder, status, error, parameters=params)
+            run = Run("", arch, arch, prof, folder, entry.status, entry.error or "", parameters=params)
         runs.append(run)
     return runs
 
@@ -317,7 +292,8 @@ def match_run(ident: str, runs: list[Run], source: Path, option: str = "--pair")
         if ident in (run.folder.name, run.label) or same_path:
             return run
     by_id = [
-        r for r in runs if len(ident) >= 6 and str(r.summary.get("run_id", "")).startswith(ident)
+        r for r in runs
+        if len(ident) >= 6 and r.contents is not None and (r.contents.run_id or "").startswith(ident)
     ]
     by_arch = [r for r in runs if ident == r.architecture]
     for found in (by_id, by_arch):
@@ -372,11 +348,9 @@ def find_pairs(runs: list[Run], pair: Sequence[str] | None, source: Path) -> lis
 
 def load_phases(run: Run, cache: PhaseCache) -> tuple[tuple[Phase, ...], str]:
     """The flight phases of the run's profile, and a note when they are unavailable."""
-    from vib.profile import load_profile
-
-    prof = (run.summary.get("provenance") or {}).get("profile") or {}
-    file = prof.get("file")
-    if not file:
+    prof = run.contents.provenance.profile if run.contents is not None else None
+    file = prof.file if prof is not None else None
+    if prof is None or not file:
         return (), "the run has no profile: no flight phases"
     if file not in cache:
         try:
@@ -385,7 +359,7 @@ def load_phases(run: Run, cache: PhaseCache) -> tuple[tuple[Phase, ...], str]:
             cache[file] = ((), f"flight phases not shown: cannot load the profile: {e}")
         else:
             note = ""
-            if prof.get("sha256") and loaded.sha256 != prof["sha256"]:
+            if prof.sha256 and loaded.sha256 != prof.sha256:
                 note = f"{file} has changed since the run: its phases may not match"
             cache[file] = (loaded.phases, note)
     return cache[file]
@@ -431,17 +405,18 @@ def comparison_rows(
             for r in table.to_dict(orient="records")
         ]
         return rows, "comparison.csv"
-    # only here: a study with its comparison.csv (the usual case) does not need vib.study
+    # lazy: a study with its comparison.csv (the usual case) does not need vib.study (fmpy)
     from vib.study import PlannedRun, RunOutcome, RunSpec, StudyResult
     from vib.study import comparison_rows as study_rows
 
     outcomes = []
     for r in runs:
+        c = r.contents
         spec = RunSpec(
-            manifest=str((r.summary.get("provenance") or {}).get("manifest", "")),
-            parameters=tuple((r.summary.get("parameters") or {}).items()),
+            manifest=c.provenance.manifest if c is not None else "",
+            parameters=tuple(c.parameters.items()) if c is not None else (),
         )
-        run_id = str(r.summary.get("run_id", ""))
+        run_id = (c.run_id or "") if c is not None else ""
         planned = PlannedRun(spec, run_id, str(r.folder), r.architecture, r.profile)
         status = "ok" if r.ok else "failed"
         outcomes.append(RunOutcome(planned, status, dict(r.summary) or None, r.error or None))
@@ -551,8 +526,6 @@ def actuator_energy(
     state and its ``P_el`` is a smooth function of the sampled profile, so the trapezoid is
     its energy. ``None`` if the component records no ``P_el``.
     """
-    from vib.criteria import energy_curve
-
     p_el = column(f"{component}.P_el")
     if p_el is None:
         return None

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import html
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vib.errors import ReportError, VibError
+from vib.manifest import load_architecture
 from vib.report.data import (
     FloatArray,
     Pair,
@@ -111,6 +112,7 @@ def step_study(
         If the direct architecture has no ``x.y_demand`` / ``x.y`` pair with a ``P_el`` in
         both runs, or ``probe`` is missing.
     """
+    # lazy: only --step-study simulates (keeps `vib report` free of fmpy)
     from vib.simulation import run_summary, simulate
 
     rows = []
@@ -151,16 +153,13 @@ def step_study(
 
 def pair_architecture(run: Run) -> Architecture:
     """The architecture a run was made from: its recorded manifest and parameter overrides."""
-    from vib.manifest import load_architecture
-
-    prov = run.summary.get("provenance") or {}
-    manifest = prov.get("manifest") if isinstance(prov, Mapping) else None
-    if not manifest or not Path(str(manifest)).is_file():
+    manifest = run.contents.provenance.manifest if run.contents is not None else None
+    if not manifest or not Path(manifest).is_file():
         msg = (f"{run.folder / 'summary.json'}: the run's manifest {manifest!r} is not "
                "readable: cannot re-run it for the step study")
         raise ReportError(msg)
-    arch = load_architecture(str(manifest))
-    params = run.summary.get("parameters") or {}
+    arch = load_architecture(manifest)
+    params = run.contents.parameters if run.contents is not None else {}
     return arch.with_parameters(dict(params)) if params else arch
 
 
