@@ -64,7 +64,8 @@ from vib.archive import (
 )
 from vib.check_cli import DEFAULT_COMPARISON_STEPS, DEFAULT_TIMEOUT, DEFAULT_TOLERANCE
 from vib.errors import FMUCallError, FMULoadError, VibError
-from vib.fmu import ModelInfo, VariableInfo
+from vib.fmu import FMUComponent, ModelInfo, VariableInfo, read_model_info, resolve_element
+from vib.isolation import isolation_context, run_isolated
 from vib.roles import (
     OperatingPoint,
     Requirement,
@@ -74,6 +75,7 @@ from vib.roles import (
     check_role,
     get_role,
 )
+from vib.units import conversion, parse_unit
 
 __all__ = [
     "DEFAULT_COMPARISON_STEPS",
@@ -395,8 +397,6 @@ def _probe_binary(
     fmu: str, binary: str, major: int, with_state: bool, co_simulation: bool = True
 ) -> tuple[list[str], str]:
     """Load a shared library; return (missing FMI functions, fmiXGetVersion())."""
-    from vib.isolation import isolation_context
-
     context = isolation_context()
     if context is not None:
         context.announce(0, _INSTANCE, fmu)
@@ -521,8 +521,6 @@ def _io(plan: _Plan, info: Any) -> tuple[list[str], list[str], dict[str, str]]:
 
 def _variable(info: ModelInfo, fmu_name: str) -> tuple[VariableInfo, int]:
     """The variable (alias base) and flat element index of a name (``x`` or ``x[i]``)."""
-    from vib.fmu import resolve_element
-
     return resolve_element(info, fmu_name)
 
 
@@ -557,9 +555,6 @@ class _Smoke:
     """One instance driven at one operating point (runs inside the child)."""
 
     def __init__(self, plan: _Plan) -> None:
-        from vib.fmu import FMUComponent, read_model_info
-        from vib.isolation import isolation_context
-
         self.plan = plan
         self.info = read_model_info(plan.fmu)
         self.ins, self.outs, self.names = _io(plan, self.info)
@@ -730,8 +725,6 @@ def _probe_feedthrough(plan: _Plan) -> list[Requirement]:
 
 
 def _isolated_runner(timeout: float | None) -> Callable[..., Any]:
-    from vib.isolation import run_isolated
-
     def run(fn: Callable[..., Any], *args: Any) -> Any:
         return run_isolated(fn, *args, timeout=timeout)
 
@@ -831,6 +824,7 @@ def _run_vib(plan: _Comparison) -> Any:
     """Simulate the FMU alone with vib: one component, every input at its start value."""
     import tempfile
 
+    # lazy: only --against-fmpy simulates; `vib check` alone imports neither pydantic nor fmpy
     from vib.manifest import load_architecture
     from vib.simulation import simulate
 
@@ -862,8 +856,6 @@ def _run_fmpy(plan: _Comparison, names: Sequence[str]) -> Any:
 def _in_vib_unit(values: Any, var: VariableInfo, vib_unit: str) -> tuple[Any, str]:
     """fmpy's values (the FMU's unit) in the unit vib recorded the column in, and how."""
     import numpy as np
-
-    from vib.units import conversion, parse_unit
 
     values = np.asarray(values, dtype=np.float64)
     if vib_unit == var.unit_name or (not vib_unit and not var.unit_name):
@@ -941,8 +933,6 @@ def _against_fmpy(plan: _Comparison, run: Callable[..., Any] = _in_process) -> l
     :func:`_steady_fmi2_logger`, which makes one process safe too).
     """
     import numpy as np
-
-    from vib.fmu import read_model_info
 
     group = _AGAINST
     info = read_model_info(plan.fmu)
@@ -1168,7 +1158,6 @@ def check_fmu(
     )  # fmt: skip
     identity.update(fmi_version=archive.fmi_version, model_identifier=archive.model_identifier)
     run = _isolated_runner(timeout) if isolate else _in_process
-    from vib.fmu import read_model_info
 
     try:
         with extracted(path, max_total_bytes=max_total_bytes, max_files=max_files, require_binary=False) as folder:

@@ -49,12 +49,13 @@ from vib import __version__
 from vib.cluster import run_remote
 from vib.contract import RunSummary
 from vib.errors import ManifestError, Problem, StudyError, VibError
+from vib.fileio import atomic_write_bytes
 from vib.fuel import comparison_columns
 from vib.isolation import new_tracker, propose_grid_timeout, run_isolated, tracking
 from vib.manifest import load_architecture, pydantic_problems, read_yaml
 from vib.profile import load_profile
 from vib.record import (
-    atomic_write_bytes,
+    check_writable_folder,
     read_run_error,
     read_study_state,
     read_summary,
@@ -62,7 +63,7 @@ from vib.record import (
     write_run_error,
     write_study_state,
 )
-from vib.simulation import run_summary, simulate
+from vib.simulation import load_components, run_summary, simulate
 
 __all__ = [
     "DesignSpace",
@@ -355,9 +356,8 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
     ``cache`` (one per plan) keeps each manifest's architecture and FMU information and each
     profile's hash, so that a sweep of N parameter sets reads them once, not N times.
     """
-    from vib.manifest import load_architecture
+    # lazy: looked up at each call, so tests/test_startup.py can count the profile loads
     from vib.profile import load_profile
-    from vib.simulation import load_components
 
     cache = {} if cache is None else cache
 
@@ -449,8 +449,6 @@ def _profile_identity(path: str, load: Callable[[str], Any]) -> tuple[str, str]:
     entry = {"vib": __version__, "argument": argument, "files": files, "folders": folders,
              "listing": listing(folders), "sha256": prof.sha256, "name": prof.name}
     if digest(files) == prof.sha256:  # only what a later check can confirm is kept
-        from vib.fileio import atomic_write_bytes
-
         with contextlib.suppress(OSError):
             entry_path.parent.mkdir(parents=True, exist_ok=True)
             atomic_write_bytes(entry_path, json.dumps(entry, indent=1).encode())
@@ -747,8 +745,6 @@ def run_study(
     VibError
         The folder cannot be created or written (checked before any run).
     """
-    from vib.record import check_writable_folder
-
     out = Path(out_dir)
     check_writable_folder(out, "study folder")
     out.mkdir(parents=True, exist_ok=True)

@@ -30,6 +30,7 @@ import pytest
 import vib
 from vib.check import DEFAULT_TIMEOUT, CheckReport, check_fmu
 from vib.errors import FMULoadError, VibError
+from vib.isolation import simulate_isolated
 from vib.manifest import Architecture, load_architecture
 from vib.record import RunResult
 from vib.roles import Role, get_role
@@ -212,9 +213,8 @@ def run_in_reference_architecture(
     arch = load_architecture(reference_architecture(architecture))
     swapped = swap_component(arch, replace, fmu, role, mapping, parameters)
     if isolated:
-        from vib.isolation import simulate_isolated
-
         return simulate_isolated(swapped, profile, timeout=timeout, stop=stop)
+    # lazy: vib.testing is a pytest plugin, loaded by every pytest run: fmpy only for a run
     from vib.simulation import simulate
 
     return simulate(swapped, profile, stop=stop)

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from vib.criteria import energy_curve, filtered_power, running_peak
 from vib.errors import ReportError
 from vib.fileio import atomic_write_bytes
 from vib.report.data import (
@@ -270,8 +271,6 @@ def from_zero(ax: Axes, axis: str) -> None:
 
 def figure_criteria(run: Run, probe: str, phases: Sequence[Phase]) -> Figure:
     """The seed's Fig. 11 view of one probe: P, P_f, P_avg, P_peak and the running peak."""
-    from vib.criteria import filtered_power, running_peak
-
     meta = run.summary["probes"][probe]
     crit = run.summary["criteria"][probe]
     interpolation = run.summary.get("interpolation", "linear")
@@ -538,8 +537,6 @@ def figure_fuel_breakdown(runs: Sequence[Run]) -> Figure:
 
 def figure_pair(pair: Pair, numbers: PairNumbers) -> Figure:
     """Direct vs inverse: tracking error, P of both, P difference and energy difference."""
-    from vib.criteria import energy_curve
-
     t = numbers.time
     t0, t1 = float(t[0]), float(t[-1])
     scale, unit = time_axis(t0, t1)

@@ -12,6 +12,7 @@ from vib.errors import ReportError
 from vib.fileio import atomic_write
 from vib.report.data import FloatArray
 from vib.report.figures import envelope, new_figure
+from vib.units import parse_unit
 
 if TYPE_CHECKING:
     from vib.profile import Profile
@@ -121,8 +122,6 @@ def plot_profile(
     ReportError
         If ``out_path`` exists and ``overwrite`` is false, or it cannot be written.
     """
-    from vib.units import parse_unit
-
     out_path = Path(out_path)
     if out_path.exists() and not overwrite:
         msg = f"{out_path}: file exists; replace it with --force"
