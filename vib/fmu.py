@@ -31,6 +31,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from vib.archive import inspect_archive, safe_extract
 from vib.errors import (
     FMUCallError,
     FMULoadError,
@@ -280,7 +281,6 @@ def _read_cached(path: Path, mtime_ns: int, size: int) -> ModelInfo:
         raise FMULoadError(path, "not an FMU: the archive has no modelDescription.xml")
     # the archive checks of running it (unsafe or duplicate entries, zip bombs), before any
     # entry is read: inspect, validate and run give the same message
-    from vib.archive import inspect_archive
 
     inspect_archive(path, require_binary=False)
     try:
@@ -577,8 +577,6 @@ class FMUComponent:
 
     def _open(self) -> None:
         from fmpy.model_description import read_model_description
-
-        from vib.archive import safe_extract
 
         info = self.info
         self._tmp = shared_extraction(info, safe_extract)

@@ -33,7 +33,7 @@ from vib.errors import Problem, UnitError, WiringError
 from vib.fmu import ModelInfo, VariableInfo, exchangeable, resolve_element
 from vib.manifest import Architecture, Integrator, split_ref
 from vib.roles import ROLES
-from vib.units import Unit, conversion, describe_dimensions, si_unit
+from vib.units import Unit, conversion, describe_dimensions, parse_unit, si_unit
 
 #: SI exponents (kg m s A K mol cd rad) of power and of mass flow
 _POWER = (1, 2, -3, 0, 0, 0, 0, 0)
@@ -492,8 +492,6 @@ class _Builder:
             unit_obj: Unit | None = None
             unit_name = node.unit or ""
             if node.unit:
-                from vib.units import parse_unit
-
                 try:
                     unit_obj = parse_unit(node.unit)
                 except UnitError as e:

@@ -47,6 +47,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from vib.archive import safe_extract
 from vib.errors import (
     FMUCallError,
     FMULoadError,
@@ -426,8 +427,6 @@ class ModelExchangeComponent:
 
     def _open(self) -> None:
         from fmpy.model_description import read_model_description
-
-        from vib.archive import safe_extract
 
         info = self.info
         self._tmp = shared_extraction(info, safe_extract)

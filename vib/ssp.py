@@ -57,6 +57,9 @@ from lxml import etree
 
 from vib.errors import ManifestError, Problem, UnitError, VibError
 from vib.fileio import atomic_write
+from vib.fmu import read_model_info
+from vib.fmu_build import build_fmu, default_build_dir, source_root
+from vib.graph import wire
 from vib.manifest import (
     Architecture,
     ComponentDecl,
@@ -65,11 +68,17 @@ from vib.manifest import (
     NodeDecl,
     NodeInput,
     ProbeDecl,
+    check_references,
+    load_architecture,
     split_ref,
 )
 from vib.manifest import Grid as GridDecl
 from vib.manifest import Record as RecordDecl
 from vib.manifest import Solver as SolverDecl
+from vib.profile import load_profile
+from vib.simulation import load_components
+from vib.stepping import make_grid
+from vib.units import conversion, parse_unit
 
 __all__ = ["ANNOTATION_TYPE", "export_ssp", "load_ssp", "ssp_system_data"]
 
@@ -394,8 +403,6 @@ def _build_generated(identifier: str, sources: Mapping[str, str], work: Path) ->
     """
     import fmpy
 
-    from vib.fmu_build import build_fmu, default_build_dir, source_root
-
     digest = hashlib.sha256()
     for name in sorted(sources):
         digest.update(f"{name}\0{sources[name]}\0".encode())
@@ -484,12 +491,6 @@ def export_ssp(
         The architecture does not validate, it uses something SSP 1.0 cannot express
         (array-element connections), or ``out_path`` exists and ``force`` is false.
     """
-    from vib.graph import wire
-    from vib.manifest import load_architecture
-    from vib.profile import load_profile
-    from vib.simulation import load_components
-    from vib.stepping import make_grid
-
     arch = manifest if isinstance(manifest, Architecture) else load_architecture(manifest)
     out = Path(out_path)
     if out.exists() and not force:
@@ -647,8 +648,6 @@ def export_ssp(
             unit_name = wired.slot_units[slot]
             unit_def = None
             if unit_name:
-                from vib.units import parse_unit
-
                 try:
                     u = parse_unit(unit_name)
                     unit_def = _UnitDef(unit_name, tuple(u.exponents), float(u.factor), float(u.offset))
@@ -996,8 +995,6 @@ def load_ssp(path: str | Path) -> Architecture:
     ManifestError
         Every problem found, each ``file:line: message`` naming the SSD element.
     """
-    from vib.manifest import check_references
-
     path = Path(path)
     if path.suffix.lower() == ".ssp":
         base = _extract(path)
@@ -1216,8 +1213,6 @@ def load_ssp(path: str | Path) -> Architecture:
     if "grid" in meta:
         grid = GridDecl.model_validate(meta["grid"])
     else:
-        from vib.fmu import read_model_info
-
         steps = []
         for name, p in fmu_paths.items():
             if p is None:
@@ -1266,9 +1261,6 @@ def _convert_parameter(components: Mapping[str, ComponentDecl], fmu_paths: Mappi
                        var: str, value: Any, unit: str, el: etree._Element, reader: _Reader,
                        cache: dict[str, Any]) -> Any:
     """An SSV Real value given in ``unit``, converted to the FMU variable's unit."""
-    from vib.fmu import read_model_info
-    from vib.units import conversion, parse_unit
-
     path = fmu_paths.get(comp)
     if path is None:
         return value
@@ -1306,8 +1298,6 @@ def ssp_system_data(path: str | Path) -> dict[str, Any]:
     ManifestError
         As :func:`load_ssp`.
     """
-    from vib.fmu import read_model_info
-
     arch = load_ssp(path)
     ports: dict[str, str] = {name: name for name in arch.nodes}
     for name, decl in arch.components.items():

@@ -52,8 +52,12 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from vib.cluster import cluster_argument
 from vib.errors import StudyError, VibError
 from vib.fileio import atomic_write_bytes
+from vib.manifest import load_architecture, read_yaml
+from vib.simulation import load_components
+from vib.study import PlannedRun, RunSpec, load_space, parse_sets, plan_runs, run_study
 
 __all__ = [
     "Design",
@@ -382,8 +386,6 @@ class UncertaintyPlan:
 
 
 def _bases(manifests: Sequence[str | Path], space: str | Path | None) -> list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]]:
-    from vib.study import load_space
-
     bases: list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]]
     bases = [(str(Path(m)), (), "", ()) for m in manifests]
     if space is not None:
@@ -462,10 +464,6 @@ def plan_uncertainty(
     VibError
         A manifest, profile or FMU that cannot be read.
     """
-    from vib.manifest import load_architecture
-    from vib.simulation import load_components
-    from vib.study import PlannedRun, RunSpec, plan_runs
-
     out = Path(out_dir)
     bases = _bases(manifests, space)
     n_profiles = 1 if callable(profiles) else max(len(profiles), 1)  # a family: counted once made
@@ -563,8 +561,6 @@ def run_uncertainty(plan: UncertaintyPlan, out_dir: str | Path, **study: Any) ->
     """Run the plan's study (keyword arguments go to :func:`vib.study.run_study`) and write
     ``uncertainty.json``, ``uncertainty.csv``, ``samples.csv`` and (Saltelli design)
     ``sensitivity.json``; return the study result and the uncertainty document."""
-    from vib.study import run_study
-
     out = Path(out_dir)
     result = run_study(plan.runs, out, **study)
     summaries = {o.run.run_id: (o.summary if o.status in ("ok", "skipped") else None) for o in result.outcomes}
@@ -945,8 +941,6 @@ def family_profiles(family: str | Path, out_dir: str | Path) -> list[Path]:
     StudyError
         A bad family file or member, a missing make_profiles.py, a generator failure.
     """
-    from vib.manifest import read_yaml
-
     path = Path(family)
     try:
         data, _lines = read_yaml(path)
@@ -1021,8 +1015,6 @@ def _generate_member(module: ModuleType, base: str, mission_name: str, member: M
 
 
 def _fixed_sets(items: Sequence[str]) -> list[tuple[str, Scalar]]:
-    from vib.study import parse_sets
-
     sets = parse_sets(items)
     if len(sets) != 1:
         msg = "with --sample, --set gives fixed values (one value per parameter, no lists)"
@@ -1064,8 +1056,6 @@ def command(args: argparse.Namespace) -> int:
     design = plan.design
     scheduler = args.scheduler
     if args.cluster is not None:
-        from vib.cluster import cluster_argument
-
         scheduler = cluster_argument(args.cluster, args.scheduler)
     if args.dry_run:
         names = [u.name for u in design.inputs]
