@@ -22,7 +22,8 @@ from __future__ import annotations
 
 # Start-up: ``vib --help``, ``vib <cmd> --help`` and usage errors import only what the parser
 # needs (argparse, pathlib); vib.errors (dataclasses, typing), logging, signal and every
-# command's modules are imported once a command runs (tests/test_startup.py).
+# command's modules are imported once a command runs (tests/test_startup.py). This is the
+# reason for every function-level import in this module; they are not commented one by one.
 import argparse
 import importlib
 import math

@@ -91,6 +91,7 @@ from typing import Any, NoReturn, Self
 from vib import __version__
 from vib.errors import StudyError, VibError
 from vib.fileio import atomic_write_bytes
+from vib.isolation import new_tracker, propose_grid_timeout, run_isolated, tracking
 
 __all__ = [
     "PROGRESS_INTERVAL",
@@ -681,8 +682,6 @@ async def _warm_up_worker() -> None:
 
 def warm_up() -> int:
     """On a worker: start its forkserver with one trivial isolated child; the child's pid."""
-    from vib.isolation import run_isolated
-
     _allow_children()
     return run_isolated(os.getpid)
 
@@ -861,7 +860,7 @@ def _allow_children() -> None:
 
 def _run_in_child(job: Job, root: str, out: str) -> None:
     """The isolated child: simulate the materialised run and write its folder under ``out``."""
-    from vib.isolation import tracking
+    # lazy: runs in the isolated child (which has them preloaded); vib.cluster stays free of numpy/pydantic
     from vib.manifest import load_architecture
     from vib.record import write_run
     from vib.simulation import run_summary, simulate
@@ -874,7 +873,7 @@ def _run_in_child(job: Job, root: str, out: str) -> None:
     fmus = dict(job.fmus)
     arch = replace(arch, fmu_paths={name: base / fmus[name] if name in fmus else p
                                     for name, p in arch.fmu_paths.items()})
-    from vib.isolation import propose_grid_timeout
+    # lazy: runs in the isolated child (which has them preloaded); vib.cluster stays free of numpy/pydantic
     from vib.profile import load_profile
 
     source = str(base / job.profile) if job.profile else arch.profile
@@ -969,8 +968,6 @@ def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | Non
     With a ``topic``, the run's start and simulated time are sent to the client as Dask
     events on it (:class:`ProgressEvent`).
     """
-    from vib.isolation import new_tracker, run_isolated
-
     capture = _Capture()
     logging.getLogger().addHandler(capture)
     temp = Path(tempfile.mkdtemp(prefix=f"vib-job-{job.run_id[:12]}-"))

@@ -418,6 +418,7 @@ def resolve_fmu(fmu: str, path: Path | None, fmi_version: int | None) -> Path:
         if not path.is_file():
             raise FMULoadError(path, "FMU file not found")
         return path
+    # lazy: fmu_build imports fmpy; reading an FMU (vib check, vib inspect) does not need it
     from vib import fmu_build
 
     return fmu_build.reference_fmu(fmu, fmi_version or 2)

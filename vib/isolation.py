@@ -666,6 +666,7 @@ class _TrackingFactory:
         if self.inner is not None:
             component = self.inner(plan, exchanges)
         else:
+            # lazy: vib.isolation (vib check, vib.cluster import it) stays free of numpy/fmpy; children preload them
             from vib.stepping import FMUFactory  # co-simulation or model exchange per the plan
 
             component = FMUFactory()(plan, exchanges)
@@ -739,6 +740,7 @@ def _simulate_child(
     profile: str | Path | None,
     kwargs: dict[str, Any],
 ) -> RunResult:
+    # lazy: vib.isolation (vib check, vib.cluster import it) stays free of numpy/fmpy; children preload them
     from vib.manifest import Architecture, load_architecture
     from vib.profile import load_profile
     from vib.simulation import simulate

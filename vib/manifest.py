@@ -653,6 +653,7 @@ def load_architecture(path: str | Path, *, substitutions: Mapping[str, str] | No
     """
     path = Path(path)
     if path.suffix.lower() in (".ssp", ".ssd"):
+        # lazy: cycle manifest -> ssp (ssp builds manifest objects; ALLOWED_UPWARD in tests/test_import_graph.py)
         from vib.ssp import load_ssp  # SSP 1.0 archive or system structure file
 
         return load_ssp(path)
@@ -948,6 +949,7 @@ def _read_system(path: Path) -> tuple[_SystemFile, dict[tuple[Any, ...], int]]:
     An SSP (``.ssp``/``.ssd``) is read as a system by :func:`vib.ssp.ssp_system_data`.
     """
     if path.suffix.lower() in (".ssp", ".ssd"):
+        # lazy: cycle manifest -> ssp (ssp builds manifest objects; ALLOWED_UPWARD in tests/test_import_graph.py)
         from vib.ssp import ssp_system_data
 
         return _validate(_SystemFile, ssp_system_data(path), path, {}), {}

@@ -54,7 +54,9 @@ import numpy as np
 import numpy.typing as npt
 
 from vib import __version__
-from vib.errors import StudyError
+from vib.errors import StudyError, UnitError
+from vib.fileio import atomic_write_bytes
+from vib.units import conversion, describe_dimensions, parse_unit
 
 __all__ = [
     "Constraint",
@@ -339,9 +341,6 @@ def parse_constraint(text: str) -> Constraint:
         A malformed constraint, an unknown key, a unit that does not parse or has another
         dimension.
     """
-    from vib.errors import UnitError
-    from vib.units import conversion, describe_dimensions, parse_unit
-
     where = f"--constraint {text!r}"
     m = _CONSTRAINT.match(text.strip())
     if m is None:
@@ -459,6 +458,7 @@ def load_problem(
     VibError
         The manifest, space or profile itself is invalid (file:line messages).
     """
+    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
     from vib.manifest import load_architecture
     from vib.simulation import load_components
     from vib.study import check_sets, load_space
@@ -599,9 +599,6 @@ def load_problem(
 
 def _with_parameter_units(c: Constraint, units: Mapping[str, str]) -> Constraint | str:
     """Fill in the FMU units of the ``param:`` quantities of a constraint, or say why not."""
-    from vib.errors import UnitError
-    from vib.units import conversion, parse_unit
-
     where = f"--constraint {c.text!r}"
     lhs = c.quantity
     if lhs.kind == "param":
@@ -626,6 +623,7 @@ def _with_parameter_units(c: Constraint, units: Mapping[str, str]) -> Constraint
 
 def _quantity_problems(q: Quantity, arch: Any, params: Sequence[Variable]) -> list[str]:
     """Why an architecture cannot report a quantity (empty when it can)."""
+    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
     from vib.fuel import engines_of, equipment_mass
 
     probes = dict(arch.probes)
@@ -706,6 +704,7 @@ class _Evaluator:
 
     def __call__(self, genomes: Array, generation: int) -> tuple[Array, Array]:
         """Objectives (minimised; inf for a failed design) and constraint violations (0: feasible)."""
+        # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
         from vib.study import RunSpec, plan_runs
 
         n = len(genomes)
@@ -1102,7 +1101,7 @@ def optimize(
         Bad settings, a folder holding another problem's optimisation (without ``force``),
         a folder locked by another optimisation or study.
     """
-    from vib.fileio import atomic_write_bytes
+    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
     from vib.record import check_writable_folder
     from vib.study import StudyResult, run_study, write_comparison
 
