@@ -137,6 +137,13 @@ class Run:
     def units(self) -> Mapping[str, str]:
         return self.data.units if self.data is not None else {}
 
+    def typed(self) -> RunSummary:
+        """The typed summary (:attr:`contents`); :class:`ReportError` for a run without one."""
+        if self.contents is None:
+            msg = f"{self.folder}: the run's summary.json was not read"
+            raise ReportError(msg)
+        return self.contents
+
     def time(self) -> FloatArray:
         assert self.data is not None
         return self.data.time()
@@ -497,9 +504,8 @@ def demand_components(columns: Sequence[str]) -> list[str]:
 
 def pair_probe(pair: Pair) -> str | None:
     """The probe both runs record the same signal with; ``engine_shaft`` if there is one."""
-    a = pair.inverse.summary.get("probes") or {}
-    b = pair.direct.summary.get("probes") or {}
-    common = [p for p in a if p in b and a[p]["signal"] == b[p]["signal"]]
+    a, b = pair.inverse.typed().probes, pair.direct.typed().probes
+    common = [p for p in a if p in b and a[p].signal == b[p].signal]
     if "engine_shaft" in common:
         return "engine_shaft"
     return common[0] if common else None
@@ -561,7 +567,7 @@ def pair_numbers(pair: Pair, probe: str) -> PairNumbers:
     inv, dire = pair.inverse, pair.direct
     assert inv.data is not None
     assert dire.data is not None
-    signal = inv.summary["probes"][probe]["signal"]
+    signal = inv.typed().probes[probe].signal
     t = inv.time()
     t_d = dire.time()
     p_inv = inv.column(signal)
@@ -586,6 +592,6 @@ def pair_numbers(pair: Pair, probe: str) -> PairNumbers:
         a_dir = actuator_energy(t_d, dire.data.get, comp)
         if a_inv is not None and a_dir is not None:
             actuators.append((a_inv, a_dir))
-    return PairNumbers(probe, float(inv.summary["criteria"][probe]["energy_J"]),
-                       float(dire.summary["criteria"][probe]["energy_J"]),
+    return PairNumbers(probe, float(inv.typed().criteria[probe].energy_J),
+                       float(dire.typed().criteria[probe].energy_J),
                        t, p_inv, p_dir, tuple(tracking), tuple(actuators))
