@@ -90,6 +90,8 @@ from typing import Any, NoReturn, Self
 
 from vib import __version__
 from vib.errors import StudyError, VibError
+from vib.fileio import atomic_write_bytes
+from vib.isolation import new_tracker, propose_grid_timeout, run_isolated, tracking
 
 __all__ = [
     "PROGRESS_INTERVAL",
@@ -557,8 +559,6 @@ def _restore_paths(value: Any, worker_root: str, prepared: _Prepared) -> Any:
 
 def write_run_files(folder: str | Path, files: Mapping[str, bytes]) -> None:
     """Write a run folder from its files' bytes, ``summary.json`` last (the completion mark)."""
-    from vib.record import atomic_write_bytes
-
     out = Path(folder)
     order = [n for n in RUN_FILES if n in files] + sorted(set(files) - set(RUN_FILES))
     for name in sorted(order, key=lambda n: n == "summary.json"):
@@ -624,6 +624,9 @@ def _restore_hashes(provenance: dict[str, Any], prepared: _Prepared) -> None:
 
 def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[str, Any] | None, str | None]:
     """Log the worker's records and write the run folder; (status, summary, error)."""
+    # lazy: keeps `import vib.cluster` (Dask workers unpickling its tasks) free of numpy/pydantic
+    from vib.record import summary_model, write_summary
+
     worker_root = str(reply.get("root", ""))
     for data in reply.get("logs", ()):
         record = logging.makeLogRecord(_restore_paths(data, worker_root, prepared) if worker_root else data)
@@ -634,14 +637,19 @@ def _collect(prepared: _Prepared, reply: Mapping[str, Any]) -> tuple[str, dict[s
         error = str(reply["error"])
         return "failed", None, _restore_paths(error, worker_root, prepared) if worker_root else error
     files = dict(reply["files"])
-    summary = _restore_paths(json.loads(files["summary.json"]), worker_root, prepared)
+    summary = _restore_paths(json.loads(files.pop("summary.json")), worker_root, prepared)
     provenance = summary.get("provenance")
     if isinstance(provenance, dict):
         provenance["manifest_digest"] = prepared.digest  # the worker hashed its temp paths
         _restore_hashes(provenance, prepared)
-    files["summary.json"] = (json.dumps(summary, indent=2, sort_keys=False) + "\n").encode()
+    try:
+        model = summary_model(summary)
+    except ValueError as e:
+        msg = f"{prepared.folder}: the worker returned a summary.json that does not match this vib's: {e}"
+        raise StudyError(msg) from None
     write_run_files(prepared.folder, files)
-    return "ok", summary, None
+    write_summary(Path(prepared.folder), model)  # last: it marks the run complete (as write_run)
+    return "ok", model.as_json(), None
 
 
 def run_remote(
@@ -746,8 +754,6 @@ async def _warm_up_worker() -> None:
 
 def warm_up() -> int:
     """On a worker: start its forkserver with one trivial isolated child; the child's pid."""
-    from vib.isolation import run_isolated
-
     _allow_children()
     return run_isolated(os.getpid)
 
@@ -926,7 +932,7 @@ def _allow_children() -> None:
 
 def _run_in_child(job: Job, root: str, out: str) -> None:
     """The isolated child: simulate the materialised run and write its folder under ``out``."""
-    from vib.isolation import tracking
+    # lazy: runs in the isolated child (which has them preloaded); vib.cluster stays free of numpy/pydantic
     from vib.manifest import load_architecture
     from vib.record import write_run
     from vib.simulation import run_summary, simulate
@@ -939,7 +945,7 @@ def _run_in_child(job: Job, root: str, out: str) -> None:
     fmus = dict(job.fmus)
     arch = replace(arch, fmu_paths={name: base / fmus[name] if name in fmus else p
                                     for name, p in arch.fmu_paths.items()})
-    from vib.isolation import propose_grid_timeout
+    # lazy: runs in the isolated child (which has them preloaded); vib.cluster stays free of numpy/pydantic
     from vib.profile import load_profile
 
     source = str(base / job.profile) if job.profile else arch.profile
@@ -1034,8 +1040,6 @@ def execute_job(job: Job, blobs: Mapping[str, bytes], timeout: float | str | Non
     With a ``topic``, the run's start and simulated time are sent to the client as Dask
     events on it (:class:`ProgressEvent`).
     """
-    from vib.isolation import new_tracker, run_isolated
-
     capture = _Capture()
     logging.getLogger().addHandler(capture)
     temp = Path(tempfile.mkdtemp(prefix=f"vib-job-{job.run_id[:12]}-"))
