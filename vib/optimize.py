@@ -56,6 +56,19 @@ import numpy.typing as npt
 from vib import __version__
 from vib.errors import StudyError, UnitError
 from vib.fileio import atomic_write_bytes
+from vib.fuel import engines_of, equipment_mass
+from vib.manifest import load_architecture
+from vib.record import check_writable_folder
+from vib.simulation import load_components
+from vib.study import (
+    RunSpec,
+    StudyResult,
+    check_sets,
+    load_space,
+    plan_runs,
+    run_study,
+    write_comparison,
+)
 from vib.units import conversion, describe_dimensions, parse_unit
 
 __all__ = [
@@ -458,11 +471,6 @@ def load_problem(
     VibError
         The manifest, space or profile itself is invalid (file:line messages).
     """
-    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
-    from vib.manifest import load_architecture
-    from vib.simulation import load_components
-    from vib.study import check_sets, load_space
-
     if (manifest is None) == (space is None):
         msg = "give either a manifest or --space SPACE (not both)"
         raise StudyError(msg)
@@ -623,9 +631,6 @@ def _with_parameter_units(c: Constraint, units: Mapping[str, str]) -> Constraint
 
 def _quantity_problems(q: Quantity, arch: Any, params: Sequence[Variable]) -> list[str]:
     """Why an architecture cannot report a quantity (empty when it can)."""
-    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
-    from vib.fuel import engines_of, equipment_mass
-
     probes = dict(arch.probes)
     if q.kind == "param":
         return [] if q.path[0] in {v.name for v in params} else ["not a varied parameter (--vary it)"]
@@ -704,9 +709,6 @@ class _Evaluator:
 
     def __call__(self, genomes: Array, generation: int) -> tuple[Array, Array]:
         """Objectives (minimised; inf for a failed design) and constraint violations (0: feasible)."""
-        # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
-        from vib.study import RunSpec, plan_runs
-
         n = len(genomes)
         if self.budget is not None:
             n = min(n, self.budget - len(self.history))
@@ -1101,10 +1103,6 @@ def optimize(
         Bad settings, a folder holding another problem's optimisation (without ``force``),
         a folder locked by another optimisation or study.
     """
-    # lazy: `vib optimize --help` builds its parser from this module: no fmpy/pydantic for it
-    from vib.record import check_writable_folder
-    from vib.study import StudyResult, run_study, write_comparison
-
     t_start = _time.perf_counter()
     pop_size = population if population is not None else default_population(problem)
     multi = len(problem.objectives) > 1
