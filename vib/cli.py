@@ -121,28 +121,24 @@ def _timeout(text: str) -> float | str | None:
         raise argparse.ArgumentTypeError(msg) from None
 
 
-def _workers(text: str) -> int:
+def _whole(text: str, what: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        msg = f"expected a whole number of runs (got {text!r})"
+        msg = f"expected a whole number{what} (got {text!r})"
         raise argparse.ArgumentTypeError(msg) from None
     if value < 1:
         msg = f"must be at least 1 (got {text})"
         raise argparse.ArgumentTypeError(msg)
     return value
+
+
+def _workers(text: str) -> int:
+    return _whole(text, " of runs")
 
 
 def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        msg = f"expected a whole number (got {text!r})"
-        raise argparse.ArgumentTypeError(msg) from None
-    if value < 1:
-        msg = f"must be at least 1 (got {text})"
-        raise argparse.ArgumentTypeError(msg)
-    return value
+    return _whole(text, "")
 
 
 def _megabytes(text: str) -> int:

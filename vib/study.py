@@ -1122,20 +1122,9 @@ def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
         cells += [num(r.get("total_average_W"), 1e-3, ".2f"), num(r.get("total_peak_W"), 1e-3, ".2f"),
                   num(r.get("fuel_delta_kg"), 1.0, ".2f"), num(r.get("fuel_delta_percent"), 1.0, ".3f")]
         cells += [num(r.get(c), 1e-3, ".2f") for c in probe_cols]
-        if r.get("status") == "ok":
-            cells.append("ok")
-        else:
-            notes.append(f"{r['architecture']} x {r['profile']}" + (f" ({r['parameters']})" if r.get("parameters") else "")
-                         + f": {r.get('error') or 'no message'}")  # fmt: skip
-            if r.get("status") == "terminated":
-                # unranked: its criteria cover a shorter interval than the others'
-                cells.append(f"terminated at {r['terminated_at_s']:g} s [{len(notes)}]")
-            else:
-                cells.append(f"failed [{len(notes)}]")
-        lines.append("| " + " | ".join(c.replace("|", "/").replace("\n", " ") for c in cells) + " |")
-    if notes:
-        lines += ["", "Failed or terminated runs:", ""]
-        lines += [f"{n}. " + note.replace("\n", "\n   ") for n, note in enumerate(notes, 1)]
+        cells.append(_status_cell(r, notes))
+        lines.append(_table_row(cells))
+    lines += _notes_lines(notes)
     lines += _breakdown_table(ranked, num)
     return "\n".join(lines) + "\n"
 
@@ -1181,20 +1170,33 @@ def summary_table(rows: Sequence[Mapping[str, Any]]) -> str:
             cells += [num(r.get("fuel_total_kg"), 1.0, ".1f"), num(r.get("fuel_total_percent"), 1.0, ".2f")]
         cells += [num(r.get(f"{d}_peak_W"), 1e-3, ".1f") for d in domains]
         cells.append(num(r.get("total_energy_J"), 1 / 3.6e6, ".1f"))
-        if r.get("status") == "ok":
-            cells.append("ok")
-        else:
-            notes.append(f"{r['architecture']} x {r['profile']}" + (f" ({r['parameters']})" if r.get("parameters") else "")
-                         + f": {r.get('error') or 'no message'}")  # fmt: skip
-            if r.get("status") == "terminated":
-                cells.append(f"terminated at {r['terminated_at_s']:g} s [{len(notes)}]")
-            else:
-                cells.append(f"failed [{len(notes)}]")
-        lines.append("| " + " | ".join(c.replace("|", "/").replace("\n", " ") for c in cells) + " |")
-    if notes:
-        lines += ["", "Failed or terminated runs:", ""]
-        lines += [f"{n}. " + note.replace("\n", "\n   ") for n, note in enumerate(notes, 1)]
+        cells.append(_status_cell(r, notes))
+        lines.append(_table_row(cells))
+    lines += _notes_lines(notes)
     return "\n".join(lines) + "\n"
+
+
+def _status_cell(row: Mapping[str, Any], notes: list[str]) -> str:
+    """``ok``, or ``failed [n]``/``terminated at t s [n]`` with the run's whole message as note n."""
+    if row.get("status") == "ok":
+        return "ok"
+    notes.append(f"{row['architecture']} x {row['profile']}" + (f" ({row['parameters']})" if row.get("parameters") else "")
+                 + f": {row.get('error') or 'no message'}")  # fmt: skip
+    if row.get("status") == "terminated":
+        # unranked: its criteria cover a shorter interval than the others'
+        return f"terminated at {row['terminated_at_s']:g} s [{len(notes)}]"
+    return f"failed [{len(notes)}]"
+
+
+def _table_row(cells: Sequence[str]) -> str:
+    return "| " + " | ".join(c.replace("|", "/").replace("\n", " ") for c in cells) + " |"
+
+
+def _notes_lines(notes: Sequence[str]) -> list[str]:
+    """The failed or terminated runs' messages in full, numbered as their status cells."""
+    if not notes:
+        return []
+    return ["", "Failed or terminated runs:", "", *(f"{n}. " + note.replace("\n", "\n   ") for n, note in enumerate(notes, 1))]
 
 
 #: (column header, comparison-row key, scale) of the fuel-breakdown table (docs/data.md §9)
