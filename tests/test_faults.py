@@ -280,8 +280,8 @@ def test_signals_exit_cleanly_and_leave_tmpdir_empty(tmp_path, faulty, command, 
 def test_children_do_not_outlive_a_killed_vib(tmp_path, faulty) -> None:
     """kill -9 of vib: no child keeps running, and the child removes its own folder.
 
-    (Only vib's own ``pymp-*`` folder, multiprocessing's, is left: nothing runs in a
-    process killed with SIGKILL.)
+    (Only multiprocessing's ``pymp-*`` folder of a forkserver could be left: nothing runs in
+    a process killed with SIGKILL.)
     """
     tmp = tmp_path / "tmp"
     tmp.mkdir()
@@ -294,7 +294,8 @@ def test_children_do_not_outlive_a_killed_vib(tmp_path, faulty) -> None:
         while _session_alive(proc.pid):  # the forkserver sees vib gone; the kernel kills the child
             assert time.monotonic() < deadline, _session_alive(proc.pid)
             time.sleep(0.05)
-        assert [p.name[:5] for p in tmp.iterdir()] == ["pymp-"]
+        # vib run forks its child itself (no forkserver); a study's forkserver leaves pymp-*
+        assert [p.name for p in tmp.iterdir() if not p.name.startswith("pymp-")] == []
     finally:
         for pid in _session_alive(proc.pid):
             os.kill(pid, signal.SIGKILL)

@@ -193,8 +193,10 @@ def _die_with_parent(temp_dir: str) -> None:
             os._exit(1)
 
         threading.Thread(target=watch, name="vib-parent-watch", daemon=True).start()
-    if sys.platform.startswith("linux") and multiprocessing.get_start_method(allow_none=True) != "forkserver":
-        # no prctl (OSError, AttributeError): the watching thread above suffices
+    if sys.platform.startswith("linux") and multiprocessing.get_start_method(allow_none=True) == "spawn":
+        # a spawned child only (spawn sets its start method): a forked or forkserver child
+        # has the watching thread, which removes the folder first; SIGKILL from the kernel
+        # would leave it behind. No prctl (OSError, AttributeError): the thread suffices.
         with contextlib.suppress(OSError, AttributeError):
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
