@@ -824,7 +824,7 @@ def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str
 
     def drain(block: bool) -> Iterator[RemoteOutcome]:
         """Hand on every event that arrived, in order; yield the outcomes of finished tasks."""
-        try:
+        with contextlib.suppress(queue.Empty):  # the end: the inbox has nothing more (yet)
             kind, item = inbox.get(timeout=_TICK) if block else inbox.get_nowait()
             while True:
                 if kind == "event":
@@ -834,8 +834,6 @@ def _submit(client: Any, runs: Sequence[Mapping[str, Any]], timeout: float | str
                 elif (done := finished(item)) is not None:
                     yield done
                 kind, item = inbox.get_nowait()
-        except queue.Empty:
-            pass
         if on_tick is not None:
             on_tick()
 
