@@ -76,6 +76,7 @@ __all__ = [
     "plan_study",
     "read_study",
     "run_study",
+    "study_bases",
 ]
 
 if TYPE_CHECKING:
@@ -455,6 +456,35 @@ def _profile_identity(path: str, load: Callable[[str], Any]) -> tuple[str, str]:
     return prof.sha256, prof.name
 
 
+#: One architecture of a study: (manifest, template substitutions, label, slot variant).
+Base = tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]
+
+
+def study_bases(manifests: Sequence[str | Path], space: str | Path | None) -> list[Base]:
+    """The architectures of a study: each manifest, then each feasible combination of ``space``.
+
+    Raises
+    ------
+    StudyError
+        A space with no feasible combination, or neither manifests nor a space.
+    """
+    bases: list[Base] = [(str(Path(m)), (), "", ()) for m in manifests]
+    if space is not None:
+        ds = load_space(space)
+        feasible = ds.feasible()
+        if not feasible:
+            msg = f"{ds.path}: no feasible combination of {', '.join(ds.slots)}"
+            raise StudyError(msg)
+        for choice in feasible:
+            subs = tuple((slot, str(ds.slots[slot][v])) for slot, v in choice.items())
+            label = " ".join(f"{s}={v}" for s, v in choice.items())
+            bases.append((str(ds.template), subs, label, tuple(choice.items())))
+    if not bases:
+        msg = "nothing to compare: give manifests or --space"
+        raise StudyError(msg)
+    return bases
+
+
 def plan_study(
     manifests: Sequence[str | Path],
     out_dir: str | Path,
@@ -474,22 +504,7 @@ def plan_study(
         ``--set`` the FMUs refuse, ...).
     """
     out = Path(out_dir)
-    bases: list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]] = []
-    for m in manifests:
-        bases.append((str(Path(m)), (), "", ()))
-    if space is not None:
-        ds = load_space(space)
-        feasible = ds.feasible()
-        if not feasible:
-            msg = f"{ds.path}: no feasible combination of {', '.join(ds.slots)}"
-            raise StudyError(msg)
-        for choice in feasible:
-            subs = tuple((slot, str(ds.slots[slot][v])) for slot, v in choice.items())
-            label = " ".join(f"{s}={v}" for s, v in choice.items())
-            bases.append((str(ds.template), subs, label, tuple(choice.items())))
-    if not bases:
-        msg = "nothing to compare: give manifests or --space"
-        raise StudyError(msg)
+    bases = study_bases(manifests, space)
     profile_list: list[str | None] = [str(p) for p in profiles] or [None]
     total = len(bases) * len(profile_list) * sweep_size(sets)
     if total > max_runs:

@@ -57,7 +57,7 @@ from vib.errors import StudyError, VibError
 from vib.fileio import atomic_write_bytes
 from vib.manifest import load_architecture, read_yaml
 from vib.simulation import load_components
-from vib.study import PlannedRun, RunSpec, load_space, parse_sets, plan_runs, run_study
+from vib.study import PlannedRun, RunSpec, parse_sets, plan_runs, run_study, study_bases
 
 __all__ = [
     "Design",
@@ -385,25 +385,6 @@ class UncertaintyPlan:
     applied: dict[str, dict[str, list[str]]] = field(default_factory=dict)  # arch -> input -> params
 
 
-def _bases(manifests: Sequence[str | Path], space: str | Path | None) -> list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]]:
-    bases: list[tuple[str, tuple[tuple[str, str], ...], str, tuple[tuple[str, str], ...]]]
-    bases = [(str(Path(m)), (), "", ()) for m in manifests]
-    if space is not None:
-        ds = load_space(space)
-        feasible = ds.feasible()
-        if not feasible:
-            msg = f"{ds.path}: no feasible combination of {', '.join(ds.slots)}"
-            raise StudyError(msg)
-        for choice in feasible:
-            subs = tuple((slot, str(ds.slots[slot][v])) for slot, v in choice.items())
-            label = " ".join(f"{s}={v}" for s, v in choice.items())
-            bases.append((str(ds.template), subs, label, tuple(choice.items())))
-    if not bases:
-        msg = "nothing to compare: give manifests or --space"
-        raise StudyError(msg)
-    return bases
-
-
 def _parameter_type(arch: Any, infos: Mapping[str, Any], key: str) -> tuple[str | None, Any]:
     """(problem, FMU variable) of ``comp.param`` in an architecture."""
     import difflib
@@ -465,7 +446,7 @@ def plan_uncertainty(
         A manifest, profile or FMU that cannot be read.
     """
     out = Path(out_dir)
-    bases = _bases(manifests, space)
+    bases = study_bases(manifests, space)
     n_profiles = 1 if callable(profiles) else max(len(profiles), 1)  # a family: counted once made
     total = len(bases) * n_profiles * len(design.roles)
     if total > max_runs:
