@@ -17,7 +17,7 @@ STAGE = {
     "errors": 0, "_forkserver_preload": 0, "fileio": 0,
     "_kernel": 0, "_kernel.build": 0,  # the kernel's build (standard library only; also run by pip)
     "contract": 0.5,  # the results contract (pydantic models only), read and written by record
-    "units": 1, "yamlio": 1, "archive": 1, "fmu_build": 1, "criteria": 1, "check_cli": 1, "report_cli": 1,
+    "units": 1, "yamlio": 1, "archive": 1, "htmlparts": 1, "fmu_build": 1, "criteria": 1, "check_cli": 1, "report_cli": 1,
     "profile_curves": 1.5, "profile_sidecar": 1.5,  # profile stage: treatments; sidecar schema
     "profile_read": 1.6,  # profile stage: locating and reading the files (uses the sidecar)
     "profile_cache": 1.6,  # profile stage: cached fits (uses the treatments)

@@ -16,6 +16,8 @@ known in closed form.
 
 from __future__ import annotations
 
+import re
+
 import json
 import math
 import os
@@ -189,8 +191,10 @@ def test_report_section_shows_the_chosen_design(single: dict, tmp_path: Path) ->
     best = single["full"]["best"]
     assert "<h3>Chosen design</h3>" in section
     # q.x, q.n, the objective and the constraint's left side in kW, the run id
-    assert f"<td>{best['design']['q.x']:.6g}</td><td>3</td><td>{best['objectives'][0] / 1e3:.6g}</td>" in section
-    assert f"<td>{best['run_id'][:12]}</td>" in section
+    # (number cells right-aligned by vib.htmlparts.table)
+    n = '<td class="n">'
+    assert f"{n}{best['design']['q.x']:.6g}</td>{n}3</td>{n}{best['objectives'][0] / 1e3:.6g}</td>" in section
+    assert re.search(f'<td( class="n")?>{best["run_id"][:12]}</td>', section)  # an all-digit id is a number
     assert "subject to lin.peak &lt;= 0.7 kW" in section
     assert (tmp_path / CONVERGENCE_PNG).is_file()
     assert not (tmp_path / PARETO_PNG).exists()  # one objective: no front

@@ -9,7 +9,6 @@ report folder, referenced by file name (the page lives in that folder, as vib re
 from __future__ import annotations
 
 import html
-import io
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -17,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from vib.errors import VibError
-from vib.fileio import atomic_write_bytes
+from vib.htmlparts import figure_html, save_png, table
 
 __all__ = ["CONVERGENCE_PNG", "PARETO_PNG", "html_section"]
 
@@ -118,36 +117,15 @@ def html_section(out_dir: Path, fig_dir: Path) -> str:
             rows.append(row)
         title = f"Pareto set ({len(chosen)} designs)" if multi else "Chosen design"
         blocks.append(f"<h3>{title}</h3>")
-        blocks.append(_table(head, rows))
+        blocks.append(table(head, rows))
     fig_dir = Path(fig_dir)
-    _save(_convergence(history, objectives), fig_dir / CONVERGENCE_PNG)
-    blocks.append(_figure(CONVERGENCE_PNG, "convergence: each evaluation's objective and the best feasible so far"))
+    save_png(_convergence(history, objectives), fig_dir / CONVERGENCE_PNG)
+    blocks.append(figure_html(CONVERGENCE_PNG, "convergence: each evaluation's objective and the best feasible so far"))
     if multi:
-        _save(_pareto(history, chosen, objectives, slots, fixed), fig_dir / PARETO_PNG)
-        blocks.append(_figure(PARETO_PNG, f"Pareto front of {objectives[0]['key']} and {objectives[1]['key']}, "
+        save_png(_pareto(history, chosen, objectives, slots, fixed), fig_dir / PARETO_PNG)
+        blocks.append(figure_html(PARETO_PNG, f"Pareto front of {objectives[0]['key']} and {objectives[1]['key']}, "
                               "labelled by architecture; grey: the other feasible evaluations"))
     return "\n".join(blocks) + "\n"
-
-
-def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    lines = ['<div class="scroll"><table>', "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr>"]
-    lines += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows]
-    return "\n".join([*lines, "</table></div>"])
-
-
-def _figure(name: str, alt: str) -> str:
-    return (f'<figure><img src="{html.escape(name)}" alt="{html.escape(alt)}">'
-            f"<figcaption>{html.escape(alt)}</figcaption></figure>")
-
-
-def _save(fig: Any, path: Path) -> None:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", metadata={"Software": None})
-    try:
-        atomic_write_bytes(path, buffer.getvalue())
-    except OSError as e:
-        msg = f"{path}: cannot write the figure: {e.strerror or e}"
-        raise VibError(msg) from e
 
 
 def _convergence(history: Sequence[Mapping[str, Any]], objectives: Sequence[Mapping[str, Any]]) -> Any:

@@ -17,7 +17,6 @@ atomically as PNG (no timestamps in the file, so the same study gives the same b
 from __future__ import annotations
 
 import html
-import io
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -27,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vib.errors import ReportError
-from vib.fileio import atomic_write_bytes
+from vib.htmlparts import figure_html, save_png, table
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -72,8 +71,8 @@ def html_section(out_dir: Path, fig_dir: Path, *, href_prefix: str = "") -> str:
     criteria = [c for c in BOX_CRITERIA if _varies(series, c)]
     if criteria:
         name = "uncertainty_boxes.png"
-        _save(_figure_boxes(series, criteria), fig_dir / name)
-        parts.append(_img(href_prefix + name, "Distribution per architecture and profile (box: quartiles, "
+        save_png(_figure_boxes(series, criteria), fig_dir / name)
+        parts.append(figure_html(href_prefix + name, "Distribution per architecture and profile (box: quartiles, "
                                                "whiskers: 5 % and 95 %, line: median, diamond: mean)"))
     parts.append(_stats_html(doc))
     parts.append(_ranking_html(doc))
@@ -81,9 +80,9 @@ def html_section(out_dir: Path, fig_dir: Path, *, href_prefix: str = "") -> str:
         fuel = [s for s in sens.get("indices", []) if s["criterion"] == "fuel_delta_kg" and s.get("S1") is not None]
         if fuel:
             name = "uncertainty_sobol.png"
-            _save(_figure_sobol(fuel), fig_dir / name)
+            save_png(_figure_sobol(fuel), fig_dir / name)
             conf = round(100 * fuel[0]["confidence"])
-            parts.append(_img(href_prefix + name, f"Sobol indices of the fuel Δ (Saltelli 2010 S1, Jansen ST) with "
+            parts.append(figure_html(href_prefix + name, f"Sobol indices of the fuel Δ (Saltelli 2010 S1, Jansen ST) with "
                                                    f"{conf} % bootstrap intervals"))
             parts.append(_sobol_html(fuel))
     parts.append("</section>")
@@ -131,16 +130,6 @@ def _new_figure(width: float, height: float) -> Figure:
     return Figure(figsize=(width, height), dpi=100, layout="constrained")
 
 
-def _save(fig: Figure, path: Path) -> None:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", metadata={"Software": None})
-    try:
-        atomic_write_bytes(path, buffer.getvalue())
-    except OSError as e:
-        msg = f"{path}: cannot write the figure: {e.strerror or e}"
-        raise ReportError(msg) from e
-
-
 def _figure_boxes(series: Mapping[tuple[str, str], Mapping[str, Sequence[float]]], criteria: Sequence[str]) -> Figure:
     keys = [k for k in series if any(series[k].get(c) for c in criteria)]
     profiles = sorted({p for _a, p in keys})
@@ -180,18 +169,6 @@ def _figure_sobol(indices: Sequence[Mapping[str, Any]]) -> Figure:
     return fig
 
 
-def _img(src: str, alt: str) -> str:
-    return (f'<figure><img src="{html.escape(src)}" alt="{html.escape(alt)}">'
-            f"<figcaption>{html.escape(alt)}</figcaption></figure>")
-
-
-def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    out = ["<table>", "<thead><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in head) + "</tr></thead>", "<tbody>"]
-    out += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows]
-    out += ["</tbody>", "</table>"]
-    return "\n".join(out)
-
-
 def _design_html(doc: Mapping[str, Any]) -> str:
     d = doc["design"]
     text = (f"<p>{html.escape(d['method'])} design, seed {d['seed']}, N = {d['n']} ({d['rows']} parameter sets), "
@@ -199,7 +176,7 @@ def _design_html(doc: Mapping[str, Any]) -> str:
             f"{doc['runs']} study runs, {doc['failed_cells']} failed cell(s).</p>")
     rows = [[u["name"], u["spelling"], ", ".join((f"{t['architecture']}: " if t["architecture"] else "") + t["parameter"]
                                                   for t in u["targets"])] for u in d["inputs"]]
-    return text + "\n" + _table(["input", "distribution", "parameters"], rows)
+    return text + "\n" + table(["input", "distribution", "parameters"], rows)
 
 
 def _fmt(v: float, scale: float) -> str:
@@ -215,7 +192,7 @@ def _stats_html(doc: Mapping[str, Any]) -> str:
             label, scale = scales[s["criterion"]]
             rows.append([s["architecture"], s["profile"], label, _fmt(s["median"], scale),
                          f"[{_fmt(s['p05'], scale)}, {_fmt(s['p95'], scale)}]", _fmt(s["mean"], scale), str(s["n"])])
-    return "<h3>Distributions</h3>\n" + _table(["architecture", "profile", "criterion", "median", "5 % to 95 %", "mean", "n"], rows)
+    return "<h3>Distributions</h3>\n" + table(["architecture", "profile", "criterion", "median", "5 % to 95 %", "mean", "n"], rows)
 
 
 def _ranking_html(doc: Mapping[str, Any]) -> str:
@@ -232,7 +209,7 @@ def _ranking_html(doc: Mapping[str, Any]) -> str:
             rows.append([group, str(info["reference_rank"]), a, format(info["median_fuel_delta_kg"], ".4g"),
                          f"{100 * info['best_frequency']:.1f} %", f"{100 * info['rank_change_frequency']:.1f} %",
                          counts, f"{100 * r['change_frequency']:.1f} % of {r['scenarios']}"])
-    parts.append(_table(["profile", "reference rank", "architecture", "median fuel Δ [kg]", "ranked first",
+    parts.append(table(["profile", "reference rank", "architecture", "median fuel Δ [kg]", "ranked first",
                          "rank differs", "rank counts", "ranking differs"], rows))
     return "\n".join(parts)
 
@@ -244,4 +221,4 @@ def _sobol_html(indices: Sequence[Mapping[str, Any]]) -> str:
             rows.append([s["architecture"], s["profile"], name,
                          f"{s['S1'][i]:.3f} [{s['S1_ci'][i][0]:.3f}, {s['S1_ci'][i][1]:.3f}]",
                          f"{s['ST'][i]:.3f} [{s['ST_ci'][i][0]:.3f}, {s['ST_ci'][i][1]:.3f}]"])
-    return _table(["architecture", "profile", "input", "S1 [CI]", "ST [CI]"], rows)
+    return table(["architecture", "profile", "input", "S1 [CI]", "ST [CI]"], rows)

@@ -29,6 +29,7 @@ import numpy as np
 
 from vib.errors import ReportError, VibError
 from vib.fileio import atomic_write_bytes
+from vib.htmlparts import figure_html, save_png, table
 from vib.report.data import (
     Pair,
     Run,
@@ -54,18 +55,15 @@ from vib.report.figures import (
     figure_energy_fuel,
     figure_fuel_breakdown,
     figure_pair,
-    save_png,
 )
 from vib.report.html import (
     Section,
     actuator_table,
     comparison_html,
     criteria_table,
-    figure_html,
     loop_table,
     render_page,
     report_references,
-    table,
 )
 from vib.report.steps import AddFigure, step_study_blocks
 

@@ -10,17 +10,13 @@ are always computed from every sample.
 
 from __future__ import annotations
 
-import io
 import textwrap
 from collections.abc import Sequence
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from vib.criteria import energy_curve, filtered_power, running_peak
-from vib.errors import ReportError
-from vib.fileio import atomic_write_bytes
 from vib.report.data import (
     DOMAINS,
     SLOT_WORD,
@@ -106,38 +102,6 @@ def new_figure(width: float, height: float) -> Figure:
     fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
     return fig
-
-
-def png_bytes(fig: Figure) -> bytes:
-    """``fig`` as PNG: one draw of its Agg canvas, encoded by Pillow.
-
-    ``Figure.savefig`` draws a constrained-layout figure twice (once to lay it out, once to
-    render it); one ``canvas.draw()`` does both, about half the time for the same pixels.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
-
-    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
-    canvas.draw()  # type: ignore[no-untyped-call]  # matplotlib leaves it unannotated
-    width, height = canvas.get_width_height(physical=True)
-    image = Image.frombuffer("RGBA", (width, height), canvas.buffer_rgba(),  # type: ignore[no-untyped-call]
-                             "raw", "RGBA", 0, 1)
-    buffer = io.BytesIO()
-    image.save(buffer, format="png", dpi=(fig.dpi, fig.dpi))
-    return buffer.getvalue()
-
-
-def save_png(fig: Figure, path: Path) -> None:
-    """Write ``fig`` to ``path`` as PNG (atomically), then clear it."""
-    try:
-        data = png_bytes(fig)
-    finally:
-        fig.clear()
-    try:
-        atomic_write_bytes(path, data)
-    except OSError as e:
-        msg = f"{path}: cannot write the figure: {e.strerror or e}"
-        raise ReportError(msg) from e
 
 
 def time_axis(t0: float, t1: float) -> tuple[float, str]:

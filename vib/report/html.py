@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from vib import __version__
+from vib.htmlparts import table
 from vib.report.data import (
     DOMAINS,
     J_PER_KWH,
@@ -58,34 +59,6 @@ details > summary { cursor: pointer; font-size: 0.85em; color: #1f4e79; margin: 
 figure { margin: 0.8em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { font-size: 0.8em; color: #555; } .small { font-size: 0.8em; color: #555; }
 """
-
-NUMERIC = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
-
-
-def table(head: Sequence[str], rows: Sequence[Sequence[str]], *, cls: str = "") -> str:
-    """An HTML table of plain-text cells; numbers and the headers of number columns right-aligned.
-
-    ``cls`` is a class of the wrapping ``div`` (e.g. ``comparison``: a sticky first column).
-    """
-
-    def number(text: str) -> bool:
-        return bool(NUMERIC.match(text.strip()))
-
-    def cell(text: str, tag: str, right: bool) -> str:
-        attr = ' class="n"' if right else ""
-        return f"<{tag}{attr}>{html.escape(text)}</{tag}>"
-
-    numeric = []
-    for j in range(len(head)):
-        column = [r[j] for r in rows if j < len(r) and r[j].strip() not in ("", "-")]
-        numeric.append(bool(column) and all(number(c) for c in column))
-    classes = " ".join(["scroll", *([cls] if cls else [])])
-    lines = [f'<div class="{classes}"><table>']
-    lines.append("<tr>" + "".join(cell(h, "th", numeric[j]) for j, h in enumerate(head)) + "</tr>")
-    lines += ["<tr>" + "".join(cell(c, "td", number(c)) for c in row) + "</tr>" for row in rows]
-    lines.append("</table></div>")
-    return "\n".join(lines)
-
 
 def strip_slots(architecture: str, choice: Mapping[str, str]) -> str:
     """The architecture name without the ``slot=value`` words the slot columns show."""
@@ -256,11 +229,6 @@ def actuator_table(actuators: Sequence[tuple[ActuatorEnergy, ActuatorEnergy]]) -
         "and the trapezoid stretches them over the step</p>"
     )
     return note + table(head, rows)
-
-
-def figure_html(name: str, alt: str) -> str:
-    return (f'<figure><img src="{html.escape(name)}" alt="{html.escape(alt)}">'
-            f"<figcaption>{html.escape(alt)}</figcaption></figure>")
 
 
 class _References(HTMLParser):

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from vib.errors import ReportError, VibError
+from vib.htmlparts import table
 from vib.manifest import load_architecture
 from vib.report.data import (
     FloatArray,
@@ -22,7 +23,7 @@ from vib.report.data import (
     fmt,
 )
 from vib.report.figures import legend_inside, new_figure, style
-from vib.report.html import Section, table
+from vib.report.html import Section
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
