@@ -16,11 +16,10 @@ known in closed form.
 
 from __future__ import annotations
 
-import re
-
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
