@@ -37,6 +37,8 @@ STAGE = {
     "study": 14, "check": 14,
     "uncertainty": 14.5,  # sampled studies and Sobol indices, over study
     "uncertainty_report": 14.6,  # its report section (imported by report.build by name)
+    "optimize_search": 1,  # the optimisers (numpy only)
+    "optimize_problem": 14.45,  # what vib optimize solves: variables, objectives, constraints
     "optimize": 14.5, "optimize_report": 14.5,  # optimisation over study runs; its report section
     "testing": 15,
     # the report package, along its seams (vib/report/*.py; "report" is its __init__)
