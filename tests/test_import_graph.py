@@ -35,6 +35,8 @@ STAGE = {
     "isolation": 13,
     "cluster": 13.5,  # Dask runs: isolation on workers, used by study
     "study": 14, "check": 14,
+    "sampling": 1,  # sampling designs and Sobol estimators (numbers only)
+    "profile_family": 2.5,  # generated mission families (reads their YAML)
     "uncertainty": 14.5,  # sampled studies and Sobol indices, over study
     "uncertainty_report": 14.6,  # its report section (imported by report.build by name)
     "optimize_search": 1,  # the optimisers (numpy only)

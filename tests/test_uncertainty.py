@@ -12,15 +12,8 @@ from test_study import write_study
 
 from vib.cli import main
 from vib.errors import StudyError
-from vib.uncertainty import (
-    Distribution,
-    draw,
-    parse_distribution,
-    parse_vary,
-    ranking_changes,
-    saltelli_unit,
-    sobol_indices,
-)
+from vib.sampling import Distribution, draw, parse_distribution, parse_vary, saltelli_unit, sobol_indices
+from vib.uncertainty import ranking_changes
 
 # --- designs ---------------------------------------------------------------------------
 
@@ -391,7 +384,7 @@ def test_failed_runs_are_counted_and_left_out_of_the_statistics(tmp_path, built_
 
 def test_family_members_become_missions(tmp_path, monkeypatch) -> None:
     """The member -> Mission mapping, without running the generator (its own test below)."""
-    import vib.uncertainty as unc
+    import vib.profile_family as unc
 
     family = tmp_path / "fam.yaml"
     family.write_text("name: fam\nbase: short_haul\ngrid:\n  stage_nm: [400, 800]\n  cruise_fl: [330]\n"
@@ -439,7 +432,7 @@ def test_family_members_become_missions(tmp_path, monkeypatch) -> None:
     ids=["base", "unknown", "range", "bool", "empty"],
 )
 def test_bad_family_files(tmp_path, text, message) -> None:
-    from vib.uncertainty import family_profiles
+    from vib.profile_family import family_profiles
 
     family = tmp_path / "fam.yaml"
     family.write_text(text)
@@ -450,7 +443,7 @@ def test_bad_family_files(tmp_path, text, message) -> None:
 def test_a_generated_family_profile_is_cached_and_varies_what_it_says(tmp_path) -> None:
     pytest.importorskip("openap", reason="profiles/make_profiles.py needs openap (the test extra)")
     from vib.profile import load_profile
-    from vib.uncertainty import family_profiles
+    from vib.profile_family import family_profiles
 
     family = tmp_path / "fam.yaml"
     family.write_text("name: fam\nmembers:\n  - {cruise_min: 8, cruise_fl: 330, icing: false}\n  - {stage_nm: 500}\n")
