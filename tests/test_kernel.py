@@ -628,7 +628,7 @@ def test_kernel_splines_are_scipys_bits(name: str) -> None:
     splines = kernel._native_splines(k, prof, bindings)
     assert splines is not None
     native = {c for c, cu in prof._curves.items() if cu.spline is not None or cu.treatment == "hold"}
-    assert native == set(splines)
+    assert native == set(splines.channels)
     a = np.array([b.a for b in bindings])
     b = np.array([b.b for b in bindings])
     rng = np.random.default_rng(3)

@@ -191,6 +191,7 @@ class Kernel:
     sizeof_xop: int = 0
     bspline: Any = None  # ctypes function vk_bspline, or None: scipy evaluates the splines
     hold: Any = None  # ctypes function vk_hold
+    inputs: Any = None  # ctypes function vk_profile_inputs (with bspline: its self-check covers it)
 
 
 @dataclass(frozen=True, slots=True)
@@ -416,8 +417,15 @@ def _load(out_dir: Path) -> Kernel:
     hold = lib.vk_hold
     hold.argtypes = [_p, _p, _i64, _p, _i64, _p, _i64]
     hold.restype = None
+    inputs = None
+    if hasattr(lib, "vk_profile_inputs"):
+        lib.vk_sizeof_inputs.restype = _i64
+        if lib.vk_sizeof_inputs() == ctypes.sizeof(_InputsStruct):
+            inputs = lib.vk_profile_inputs
+            inputs.argtypes = [ctypes.POINTER(_InputsStruct), _p, _i64, _p, _p, _p, _p]
+            inputs.restype = None
     return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
-                  bspline if _self_check_bspline(bspline) else None, hold)
+                  bspline if _self_check_bspline(bspline) else None, hold, inputs)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -798,33 +806,66 @@ def _run(
     )
 
 
-_Spline = tuple[FloatArray, FloatArray, int]
-#: Rows of profile inputs evaluated per block (78 inputs: 0.6 MB, inside the L2 cache).
-_INPUT_BLOCK = 1024
+class _InputsStruct(ctypes.Structure):
+    """Mirror of ``vk_inputs`` in vib_kernel.c (every field 8 bytes; checked at load)."""
+
+    _fields_ = [
+        ("width", _i64), ("src", _p), ("lo", _f64), ("hi", _f64),
+        ("n_groups", _i64), ("groups", _p), ("knots", _p), ("nus", _p), ("coefs", _p),
+        ("member_q", _p), ("member_col", _p),
+        ("n_holds", _i64), ("hold_t", _p), ("hold_v", _p), ("hold_n", _p), ("hold_col", _p),
+    ]
+
+
+def _pointers(arrays: Sequence[FloatArray]) -> Any:
+    return (_p * max(len(arrays), 1))(*[a.ctypes.data for a in arrays])
+
+
+@dataclass(frozen=True, slots=True)
+class _InputPlan:
+    """How ``vk_profile_inputs`` computes a chunk of profile inputs (built once per run).
+
+    ``channels``: the channels the kernel evaluates (whole-series splines and ``hold``
+    samples); ``own``: the (column, channel, derivative) that ``profile.evaluate`` computes
+    (the first binding of each other (channel, derivative)); ``struct`` points into
+    ``keep`` (the arrays it refers to, kept alive with it).
+    """
+
+    channels: frozenset[str]
+    own: tuple[tuple[int, str, int], ...]
+    struct: _InputsStruct
+    keep: tuple[Any, ...]
+    n_state: int
 
 
 def _native_splines(kernel: Kernel, profile: ProfileLike | None,
-                    bindings: Sequence[Any]) -> dict[str, _Spline] | None:
-    """The whole-series B-splines (knots, coefficients, degree) of the bound channels of a
-    :class:`vib.profile.Profile`, which ``vk_bspline`` evaluates instead of scipy (the same
-    bits: :func:`_self_check_bspline`), and the ``hold`` channels (sample times, samples, -1)
-    that ``vk_hold`` looks up; None when there are none or the kernel has no ``vk_bspline``."""
+                    bindings: Sequence[Any]) -> _InputPlan | None:
+    """The plan of the profile inputs the kernel evaluates: the whole-series B-splines
+    (knots, coefficients, degree) of the bound channels of a :class:`vib.profile.Profile`,
+    grouped by knot vector and degree (one group computes its B-splines once per time for
+    all its channels), and the ``hold`` channels (sample times and samples); None when there
+    are none or the kernel cannot evaluate splines (``vk_bspline`` failed its self-check,
+    :func:`_self_check_bspline`: then ``vk_profile_inputs``, which shares its code, is not
+    used either)."""
     from vib.profile import Profile  # vib.profile imports scipy lazily; so does this
 
-    if kernel.bspline is None or not isinstance(profile, Profile):
+    if kernel.bspline is None or kernel.inputs is None or not isinstance(profile, Profile):
         return None
-    out: dict[str, _Spline] = {}
     curves = getattr(profile, "_curves", {})
+    splines: dict[str, tuple[FloatArray, FloatArray, int]] = {}
+    holds: dict[str, tuple[FloatArray, FloatArray]] = {}
     for binding in bindings:
         curve = curves.get(binding.channel)
-        if curve is not None and curve.treatment == "hold" and kernel.hold is not None:
+        if curve is None or binding.channel in splines or binding.channel in holds:
+            continue
+        if curve.treatment == "hold":
             times = np.ascontiguousarray(curve.times, dtype=np.float64)
             held = np.ascontiguousarray(curve.values, dtype=np.float64)
             if times.ndim == 1 and times.size >= 1 and held.shape == times.shape:
-                out[binding.channel] = (times, held, -1)  # degree -1: hold the samples
+                holds[binding.channel] = (times, held)
             continue
         spline = getattr(curve, "spline", None)
-        if curve is None or spline is None or curve.treatment not in ("interpolate", "smooth"):
+        if spline is None or curve.treatment not in ("interpolate", "smooth"):
             continue
         c = np.asarray(spline.c)
         if c.ndim != 1 or c.dtype != np.float64 or spline.k != curve.degree or not 0 <= spline.k <= 31:
@@ -832,14 +873,79 @@ def _native_splines(kernel: Kernel, profile: ProfileLike | None,
         t = np.ascontiguousarray(spline.t, dtype=np.float64)
         if t.size - spline.k - 1 != c.size or t.size < 2 * spline.k + 2:
             continue
-        out[binding.channel] = (t, np.ascontiguousarray(c), int(spline.k))
-    return out or None
+        splines[binding.channel] = (t, np.ascontiguousarray(c), int(spline.k))
+    if not splines and not holds:
+        return None
+
+    src: list[int] = []
+    first: dict[tuple[str, int], int] = {}
+    own: list[tuple[int, str, int]] = []
+    # group -> (knots, degree, derivatives, members (coefficients, derivative, column))
+    groups: list[tuple[FloatArray, int, list[int], list[tuple[FloatArray, int, int]]]] = []
+    hold_cols: list[tuple[FloatArray, FloatArray, int]] = []
+    for j, binding in enumerate(bindings):
+        key = (binding.channel, binding.derivative)
+        if key in first:
+            src.append(first[key])
+            continue
+        first[key] = j
+        src.append(j)
+        found = splines.get(binding.channel)
+        if binding.channel in holds and binding.derivative == 0:
+            hold_cols.append((*holds[binding.channel], j))
+        elif found is not None and binding.derivative <= found[2]:
+            t, c, k = found
+            group = next((g for g in groups if g[1] == k and g[0].size == t.size
+                          and (g[0] is t or np.array_equal(g[0], t))), None)
+            if group is None:
+                group = (t, k, [], [])
+                groups.append(group)
+            if binding.derivative not in group[2]:
+                group[2].append(binding.derivative)
+            group[3].append((c, binding.derivative, j))
+        else:
+            own.append((j, binding.channel, binding.derivative))
+    rows: list[list[int]] = []
+    nus: list[int] = []
+    member_q: list[int] = []
+    member_col: list[int] = []
+    coefs: list[FloatArray] = []
+    for t, k, derivs, members in groups:
+        rows.append([t.size, k, len(nus), len(derivs), len(coefs), len(members)])
+        nus += derivs
+        for c, d, j in members:
+            coefs.append(c)
+            member_q.append(derivs.index(d))
+            member_col.append(j)
+    keep: list[Any] = [np.array(src, dtype=np.int64),
+                       np.array(rows or [[0] * 6], dtype=np.int64),
+                       np.array(nus or [0], dtype=np.int64),
+                       np.array(member_q or [0], dtype=np.int64),
+                       np.array(member_col or [0], dtype=np.int64),
+                       np.array([h[0].size for h in hold_cols] or [0], dtype=np.int64),
+                       np.array([h[2] for h in hold_cols] or [0], dtype=np.int64)]
+    knots = _pointers([g[0] for g in groups])
+    coef_ptrs = _pointers(coefs)
+    hold_t = _pointers([h[0] for h in hold_cols])
+    hold_v = _pointers([h[1] for h in hold_cols])
+    keep += [knots, coef_ptrs, hold_t, hold_v, [g[0] for g in groups], coefs, hold_cols]
+    st = _InputsStruct()
+    st.width, st.src = len(bindings), _ptr(keep[0])
+    st.lo, st.hi = profile.start, profile.stop
+    st.n_groups, st.groups, st.nus = len(groups), _ptr(keep[1]), _ptr(keep[2])
+    st.knots, st.coefs = ctypes.cast(knots, _p).value, ctypes.cast(coef_ptrs, _p).value
+    st.member_q, st.member_col = _ptr(keep[3]), _ptr(keep[4])
+    st.n_holds, st.hold_n, st.hold_col = len(hold_cols), _ptr(keep[5]), _ptr(keep[6])
+    st.hold_t, st.hold_v = ctypes.cast(hold_t, _p).value, ctypes.cast(hold_v, _p).value
+    return _InputPlan(frozenset(splines) | frozenset(holds), tuple(own), st, tuple(keep),
+                      len(groups) + len(hold_cols))
 
 
 def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any],
-                   splines: Mapping[str, _Spline], times: FloatArray, a: FloatArray,
+                   plan: _InputPlan, times: FloatArray, a: FloatArray,
                    b: FloatArray, out: FloatArray | None = None) -> FloatArray:
-    """:func:`vib.stepping.profile_inputs` with the splines evaluated by ``vk_bspline``
+    """:func:`vib.stepping.profile_inputs` with the splines and held samples evaluated, the
+    duplicate columns copied and every column scaled by ``vk_profile_inputs`` in one call
     (``times`` inside the profile: nothing is clipped, no derivative zeroed outside), the
     other channels by ``profile.evaluate``; the same bits. ``out``: a C-contiguous
     ``(len(times), len(bindings))`` array to fill (default a new one)."""
@@ -847,41 +953,15 @@ def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any]
         out = np.empty((len(times), len(bindings)))
     assert out.shape == (len(times), len(bindings))
     assert out.flags.c_contiguous
-    done: dict[tuple[str, int], int] = {}
-    native: dict[str, list[tuple[int, int]]] = {}  # channel -> (derivative, column)
-    copies: list[tuple[int, int]] = []
-    for j, binding in enumerate(bindings):
-        key = (binding.channel, binding.derivative)
-        if key in done:
-            copies.append((j, done[key]))
-            continue
-        done[key] = j
-        found = splines.get(binding.channel)
-        if found is not None and found[2] == -1 and binding.derivative == 0:
-            held_t, held_v, _k = found
-            kernel.hold(held_t.ctypes.data, held_v.ctypes.data, held_t.size, times.ctypes.data,
-                        times.size, out[:, j:].ctypes.data, len(bindings))
-        elif found is not None and binding.derivative <= found[2]:
-            native.setdefault(binding.channel, []).append((binding.derivative, j))
-        else:
-            out[:, j] = profile.evaluate(binding.channel, times, binding.derivative)
-    plans = [(splines[channel], np.array([d for d, _j in wanted], dtype=np.int64),
-              np.array([j for _d, j in wanted], dtype=np.int64)) for channel, wanted in native.items()]
-    width = len(bindings)
-    # by blocks of rows, every channel per block: the block of `out` stays in cache (a whole
-    # column per call would write one cache line per row and column)
-    for r0 in range(0, len(times), _INPUT_BLOCK):
-        r1 = min(r0 + _INPUT_BLOCK, len(times))
-        x_at = times.ctypes.data + 8 * r0
-        out_at = out.ctypes.data + 8 * r0 * width
-        for (t, c, k), nus, cols in plans:
-            kernel.bspline(t.ctypes.data, t.size, c.ctypes.data, k, nus.ctypes.data, nus.size,
-                           x_at, r1 - r0, profile.start, profile.stop, out_at, cols.ctypes.data,
-                           width)
-    for j, src in copies:
-        out[:, j] = out[:, src]
-    out *= a  # in place: the same operations as out * a + b, no second array
-    out += b
+    times = np.ascontiguousarray(times, dtype=np.float64)
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    b = np.ascontiguousarray(b, dtype=np.float64)
+    assert a.shape == b.shape == (len(bindings),)
+    for j, channel, derivative in plan.own:
+        out[:, j] = profile.evaluate(channel, times, derivative)
+    state = np.zeros(max(plan.n_state, 1), dtype=np.int64)
+    kernel.inputs(ctypes.byref(plan.struct), times.ctypes.data, len(times), a.ctypes.data,
+                  b.ctypes.data, out.ctypes.data, state.ctypes.data)
     return out
 
 

@@ -745,20 +745,98 @@ static inline void bspline_steps(const double *t, int64_t l, double xv, double *
     }
 }
 
+/* The knot interval of xv: the largest l in [k, last) with t[l] <= xv, or k (scipy's
+   _find_interval, which walks from the previous interval l; with fresh != 0 the start is
+   bisected instead, which finds the same l). */
+static int64_t find_interval(const double *t, int64_t k, int64_t last, double xv, int64_t l,
+                             int fresh) {
+    if (fresh) {
+        int64_t a = k, z = last - 1; /* t[a] <= xv, or a == k */
+        while (a < z) {
+            const int64_t mid = a + (z - a + 1) / 2;
+            if (t[mid] <= xv) {
+                a = mid;
+            } else {
+                z = mid - 1;
+            }
+        }
+        l = a;
+    }
+    if (!(k < l && l < last)) {
+        l = k;
+    }
+    while (xv < t[l] && l != k) {
+        l--;
+    }
+    l++;
+    while (xv >= t[l] && l != last) {
+        l++;
+    }
+    return l - 1;
+}
+
+/* The k+1 non-zero B-splines of degree k at xv in interval l, differentiated nus[q] times,
+   into bq[q * (k + 1) .. q * (k + 1) + k] for every q (scipy's _deBoor_D per derivative; the
+   first `base` = k - max(nus) standard steps, which every derivative does alike, once). */
+static void basis_at(const double *t, int64_t l, double xv, int64_t k, const int64_t *nus,
+                     int64_t n_nu, int64_t base, double *bq) {
+    double shared[32];
+    int64_t j, m, q;
+    shared[0] = 1.0;
+    bspline_steps(t, l, xv, shared, 0, base);
+    for (q = 0; q < n_nu; q++) {
+        const int64_t nu = nus[q];
+        double *b = bq + q * (k + 1);
+        for (j = 0; j <= base; j++) b[j] = shared[j];
+        /* the remaining k - nu standard steps, then nu derivative steps */
+        bspline_steps(t, l, xv, b, base, k - nu);
+        for (j = k - nu + 1; j <= k; j++) {
+            double carry = 0.0;
+            for (m = 1; m <= j; m++) {
+                double tb = t[l + m], ta = t[l + m - j], w;
+                if (tb == ta) {
+                    b[m - 1] = carry;
+                    carry = 0.0;
+                    continue;
+                }
+                w = (double)j * b[m - 1] / (tb - ta);
+                b[m - 1] = carry - w;
+                carry = w;
+            }
+            b[j] = carry;
+        }
+    }
+}
+
+/* 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right (scipy's order) */
+static double spline_sum(const double *c, int64_t l, int64_t k, const double *b) {
+    double acc = 0.0;
+    int64_t j;
+    for (j = 0; j <= k; j++) acc = acc + c[l + j - k] * b[j];
+    return acc;
+}
+
+/* k in [0, 31], every nus[q] in [0, k], at least one interval: else 0; base: k - max(nus) */
+static int spline_ok(int64_t len_t, int64_t k, const int64_t *nus, int64_t n_nu, int64_t *base) {
+    int64_t q;
+    if (k < 0 || k > 31 || len_t - k - 1 <= k || n_nu < 1) return 0;
+    *base = k;
+    for (q = 0; q < n_nu; q++) {
+        if (nus[q] < 0 || nus[q] > k) return 0;
+        if (k - nus[q] < *base) *base = k - nus[q];
+    }
+    return 1;
+}
+
 VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64_t k,
                           const int64_t *nus, int64_t n_nu, const double *x, int64_t n,
                           double lo, double hi, double *out, const int64_t *cols,
                           int64_t stride) {
-    double shared[32], b[32];
-    int64_t last = len_t - k - 1; /* t[last] is the right end of the base interval */
-    int64_t l = k;
-    int64_t i, j, m, q, base = k;
-    if (k < 0 || k > 31 || last <= k || n_nu < 1) {
+    double bq[32 * 32];
+    const int64_t last = len_t - k - 1; /* t[last] is the right end of the base interval */
+    int64_t l = k, i, q, base = k;
+    if (n_nu > 32 || !spline_ok(len_t, k, nus, n_nu, &base)) {
         return;
-    }
-    for (q = 0; q < n_nu; q++) {
-        if (nus[q] < 0 || nus[q] > k) return;
-        if (k - nus[q] < base) base = k - nus[q];
     }
     for (i = 0; i < n; i++) {
         double xv = x[i];
@@ -772,61 +850,9 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
             for (q = 0; q < n_nu; q++) out[i * stride + cols[q]] = xv;
             continue;
         }
-        /* the interval: the largest l in [k, last) with t[l] <= x, or k (scipy's
-           _find_interval, which walks from the last one; the first time of a call is
-           bisected instead, which finds the same l) */
-        if (i == 0) {
-            int64_t a = k, z = last - 1; /* t[a] <= xv, or a == k */
-            while (a < z) {
-                const int64_t mid = a + (z - a + 1) / 2;
-                if (t[mid] <= xv) {
-                    a = mid;
-                } else {
-                    z = mid - 1;
-                }
-            }
-            l = a;
-        }
-        if (!(k < l && l < last)) {
-            l = k;
-        }
-        while (xv < t[l] && l != k) {
-            l--;
-        }
-        l++;
-        while (xv >= t[l] && l != last) {
-            l++;
-        }
-        l--;
-        shared[0] = 1.0;
-        bspline_steps(t, l, xv, shared, 0, base);
-        for (q = 0; q < n_nu; q++) {
-            int64_t nu = nus[q];
-            double acc;
-            for (j = 0; j <= base; j++) b[j] = shared[j];
-            /* the remaining k - nu standard steps, then nu derivative steps */
-            bspline_steps(t, l, xv, b, base, k - nu);
-            for (j = k - nu + 1; j <= k; j++) {
-                double carry = 0.0;
-                for (m = 1; m <= j; m++) {
-                    double tb = t[l + m], ta = t[l + m - j], w;
-                    if (tb == ta) {
-                        b[m - 1] = carry;
-                        carry = 0.0;
-                        continue;
-                    }
-                    w = (double)j * b[m - 1] / (tb - ta);
-                    b[m - 1] = carry - w;
-                    carry = w;
-                }
-                b[j] = carry;
-            }
-            acc = 0.0;
-            for (j = 0; j <= k; j++) {
-                acc = acc + c[l + j - k] * b[j];
-            }
-            out[i * stride + cols[q]] = acc;
-        }
+        l = find_interval(t, k, last, xv, l, i == 0);
+        basis_at(t, l, xv, k, nus, n_nu, base, bq);
+        for (q = 0; q < n_nu; q++) out[i * stride + cols[q]] = spline_sum(c, l, k, bq + q * (k + 1));
     }
 }
 
@@ -862,5 +888,129 @@ VK_EXPORT void vk_hold(const double *times, const double *values, int64_t n_samp
             lo = 0;
         }
         out[i * stride] = values[lo];
+    }
+}
+
+/*
+ * A chunk of profile inputs in one call: vib.stepping.profile_inputs, the same bits.
+ *
+ * out is n x width (row-major), one column per profile binding. Before the call the caller
+ * has written the raw (unscaled) values of the columns it evaluates itself (linear channels,
+ * derivatives that are zero, ...); the call writes the raw values of
+ *   - the spline groups: the channels that share one knot vector and degree (every
+ *     interpolating channel of a profile sampled at one rate). The B-splines at a time do
+ *     not depend on the coefficients, so each group computes them once per time and
+ *     derivative (basis_at, as vk_bspline does) and each member channel only sums its
+ *     coefficients against them (spline_sum): the operations of vk_bspline / scipy for every
+ *     member, done once instead of once per member;
+ *   - the held channels (the sample at or before the time, as vk_hold);
+ * then scales every column as profile_inputs does: out[:, j] = raw[:, src[j]] * a[j] + b[j]
+ * (src[j] <= j: a binding whose (channel, derivative) an earlier one has evaluated takes
+ * that one's raw value; two roundings, as numpy's out *= a; out += b). Row blocks of
+ * VK_INPUT_BLOCK keep the rows in cache between the passes.
+ *
+ * Times are clipped to [lo, hi] for the splines (vib.profile.Profile.evaluate clips); state
+ * holds n_groups + n_holds search positions (scratch, any content).
+ */
+#define VK_GROUP_WIDTH 6 /* len_t k nu_off n_nu member_off n_members */
+#define VK_INPUT_BLOCK 256
+
+typedef struct vk_inputs {
+    int64_t width;
+    const int64_t *src;
+    double lo;
+    double hi;
+    int64_t n_groups;
+    const int64_t *groups;
+    const double *const *knots;   /* per group */
+    const int64_t *nus;           /* per group, from nu_off: the derivatives its members need */
+    const double *const *coefs;   /* per member */
+    const int64_t *member_q;      /* per member: which of its group's nus */
+    const int64_t *member_col;    /* per member: its column in out */
+    int64_t n_holds;
+    const double *const *hold_t;  /* per held channel: sample times (sorted), samples */
+    const double *const *hold_v;
+    const int64_t *hold_n;
+    const int64_t *hold_col;
+} vk_inputs;
+
+VK_EXPORT int64_t vk_sizeof_inputs(void) { return (int64_t)sizeof(vk_inputs); }
+
+/* The first index in [0, n) with times[index] > xv (n if none; NaN sorts last), searched
+   from pos, the answer for the previous time (a short walk when the times ascend). */
+static int64_t hold_search(const double *times, int64_t n, double xv, int64_t pos) {
+    int64_t lo = 0, hi = n, steps;
+    if (xv != xv) return n;
+    if (pos < 0 || pos > n) pos = 0;
+    if (pos > 0 && !(times[pos - 1] <= xv)) {
+        hi = pos - 1; /* the time went back: the answer is below pos */
+    } else {
+        for (steps = 0; steps < 8 && pos < n && times[pos] <= xv; steps++) pos++;
+        if (pos == n || !(times[pos] <= xv)) return pos;
+        lo = pos + 1;
+    }
+    while (lo < hi) {
+        const int64_t mid = lo + (hi - lo) / 2;
+        if (times[mid] <= xv) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
+static void group_rows(const vk_inputs *p, int64_t g, const double *x, int64_t r0, int64_t r1,
+                       double *out, int64_t *l_state, int fresh) {
+    const int64_t *gd = p->groups + g * VK_GROUP_WIDTH;
+    const int64_t len_t = gd[0], k = gd[1], n_nu = gd[3], m0 = gd[4], n_m = gd[5];
+    const int64_t *nus = p->nus + gd[2];
+    const double *t = p->knots[g];
+    const int64_t last = len_t - k - 1;
+    double bq[32 * 32];
+    int64_t i, m, base = k, l = fresh ? k : *l_state;
+    if (n_nu > 32 || !spline_ok(len_t, k, nus, n_nu, &base)) return;
+    for (i = r0; i < r1; i++) {
+        double *row = out + i * p->width;
+        double xv = x[i];
+        if (xv < p->lo) xv = p->lo;
+        if (xv > p->hi) xv = p->hi;
+        if (xv != xv) {
+            for (m = m0; m < m0 + n_m; m++) row[p->member_col[m]] = xv;
+            continue;
+        }
+        l = find_interval(t, k, last, xv, l, fresh && i == r0);
+        basis_at(t, l, xv, k, nus, n_nu, base, bq);
+        for (m = m0; m < m0 + n_m; m++) {
+            row[p->member_col[m]] = spline_sum(p->coefs[m], l, k, bq + p->member_q[m] * (k + 1));
+        }
+    }
+    *l_state = l;
+}
+
+VK_EXPORT void vk_profile_inputs(const vk_inputs *p, const double *x, int64_t n, const double *a,
+                                 const double *b, double *out, int64_t *state) {
+    int64_t r0, r1, g, h, i, j;
+    for (r0 = 0; r0 < n; r0 = r1) {
+        r1 = r0 + VK_INPUT_BLOCK < n ? r0 + VK_INPUT_BLOCK : n;
+        for (g = 0; g < p->n_groups; g++) group_rows(p, g, x, r0, r1, out, state + g, r0 == 0);
+        for (h = 0; h < p->n_holds; h++) {
+            const double *times = p->hold_t[h], *values = p->hold_v[h];
+            const int64_t ns = p->hold_n[h], col = p->hold_col[h];
+            int64_t pos = r0 == 0 ? 0 : state[p->n_groups + h];
+            if (ns < 1) continue;
+            for (i = r0; i < r1; i++) {
+                int64_t at;
+                pos = hold_search(times, ns, x[i], pos);
+                at = pos - 1;
+                out[i * p->width + col] = values[at < 0 ? 0 : at];
+            }
+            state[p->n_groups + h] = pos;
+        }
+        /* scale, last column first: a column's source (<= it) is still raw when read */
+        for (i = r0; i < r1; i++) {
+            double *row = out + i * p->width;
+            for (j = p->width - 1; j >= 0; j--) row[j] = row[p->src[j]] * a[j] + b[j];
+        }
     }
 }
