@@ -6,6 +6,7 @@
  * Equations: README.md.
  */
 #include <math.h>
+#include <string.h>
 
 #include "component.h"
 
@@ -35,6 +36,10 @@ void setStartValues(ModelInstance *comp) {
     M(dp_load) = 0.0;
     M(P_mech) = 0.0;
     M(Q_leak) = 0.0;
+
+    M(theta_cached) = NAN; /* no cached cos/sin yet: NAN is never the bits of a checked theta */
+    M(cos_cached) = 1.0;
+    M(sin_cached) = 0.0;
 }
 
 Status calculateValues(ModelInstance *comp) {
@@ -53,8 +58,14 @@ Status calculateValues(ModelInstance *comp) {
                  comp->instanceName, M(p_sys));
         return Error;
     }
-    c = cos(theta);
-    s = sin(theta);
+    /* the same theta bits (-0.0 is not 0.0 for sin) give the same cos and sin */
+    if (memcmp(&theta, &M(theta_cached), sizeof theta) != 0) {
+        M(theta_cached) = theta;
+        M(cos_cached) = cos(theta);
+        M(sin_cached) = sin(theta);
+    }
+    c = M(cos_cached);
+    s = M(sin_cached);
 
     /* crank kinematics x = r*sin(theta): v = r*cos*phi_dot, a = r*(cos*phi_ddot - sin*phi_dot^2) */
     M(x_rod) = r * s;
