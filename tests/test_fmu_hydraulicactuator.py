@@ -223,3 +223,35 @@ def test_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
     with Harness(built_fmus[NAME, version]) as h:
         with pytest.raises(FMUCallError, match=r"variable Q \(value reference 6\) is an output"):
             h.set(Q=1e-4)
+
+
+@VERSIONS
+def test_one_instance_follows_every_input_change(built_fmus: FMUs, version: int) -> None:
+    """calculateValues recomputes the kinematics and forces only after an input other than
+    p_sys was set (an algebraic loop changes p_sys alone): one instance driven through a
+    sequence of sets, each followed by a get, matches the formula at every point, and a
+    restored FMU state brings back the outputs of its own inputs."""
+    sequence = [
+        {"phi": 0.2, "phi_dot": 0.5, "phi_ddot": -2.0, "tau_load": 800.0, "p_sys": P_NOM},
+        {"p_sys": 0.9 * P_NOM},              # the loop's iterate: only the supply flow moves
+        {"p_sys": 0.95 * P_NOM},
+        {"phi_dot": -0.7},                   # then each kinematic input alone
+        {"phi": -0.3},
+        {"phi_ddot": 4.0, "p_sys": P_NOM},
+        {"tau_load": -1500.0},
+        {"p_sys": 0.0},
+    ]
+    with Harness(built_fmus[NAME, version]) as h:
+        now = {"phi": 0.0, "phi_dot": 0.0, "phi_ddot": 0.0, "tau_load": 0.0, "p_sys": P_NOM}
+        state = None
+        for i, change in enumerate(sequence):
+            h.set(**change)
+            now.update(change)
+            got = dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True))
+            assert got == pytest.approx(_formula(**now), rel=REL, abs=1e-15), (i, change)
+            if i == 2:
+                state, saved = h.get_state(), (dict(now), got)
+        assert state is not None
+        h.set_state(state)
+        assert dict(zip(OUTPUTS, h.get(*OUTPUTS), strict=True)) == saved[1]
+        h.free_state(state)

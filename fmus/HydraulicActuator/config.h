@@ -56,11 +56,10 @@ typedef struct {
     double J_surface; /* parameter [kg.m2] */
     double phi_0; /* parameter [rad] */
     double phi_max; /* parameter [rad] */
-    /* not variables: cos and sin of theta_cached = phi - phi_0, kept by calculateValues, which
-       inside an algebraic loop is called again and again with only p_sys changed */
-    double theta_cached;
-    double cos_cached;
-    double sin_cached;
+    /* not a variable: nonzero when an input or parameter other than p_sys has been set since
+       calculateValues last computed the kinematics and forces (inside an algebraic loop it is
+       called again and again with only p_sys changed) */
+    int kinematics_stale;
 } ModelData;
 
 /* variable name of a value reference, for error messages */

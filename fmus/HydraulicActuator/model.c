@@ -6,7 +6,6 @@
  * Equations: README.md.
  */
 #include <math.h>
-#include <string.h>
 
 #include "component.h"
 
@@ -36,10 +35,7 @@ void setStartValues(ModelInstance *comp) {
     M(dp_load) = 0.0;
     M(P_mech) = 0.0;
     M(Q_leak) = 0.0;
-
-    M(theta_cached) = NAN; /* no cached cos/sin yet: NAN is never the bits of a checked theta */
-    M(cos_cached) = 1.0;
-    M(sin_cached) = 0.0;
+    M(kinematics_stale) = 1;
 }
 
 Status calculateValues(ModelInstance *comp) {
@@ -58,26 +54,25 @@ Status calculateValues(ModelInstance *comp) {
                  comp->instanceName, M(p_sys));
         return Error;
     }
-    /* the same theta bits (-0.0 is not 0.0 for sin) give the same cos and sin */
-    if (memcmp(&theta, &M(theta_cached), sizeof theta) != 0) {
-        M(theta_cached) = theta;
-        M(cos_cached) = cos(theta);
-        M(sin_cached) = sin(theta);
+    /* x_rod .. P_mech depend on everything but p_sys: computed again only after one of those
+       was set (the same operations on the same values give the same bits) */
+    if (M(kinematics_stale)) {
+        c = cos(theta);
+        s = sin(theta);
+
+        /* crank kinematics x = r*sin(theta): v = r*cos*phi_dot, a = r*(cos*phi_ddot - sin*phi_dot^2) */
+        M(x_rod) = r * s;
+        M(v_rod) = r * c * M(phi_dot);
+        M(a_rod) = r * (c * M(phi_ddot) - s * M(phi_dot) * M(phi_dot));
+
+        /* statics through the lever: tau_s = F_rod * r * cos(theta), so F_rod*v_rod = tau_s*phi_dot */
+        tau_s = M(tau_load) + M(J_surface) * M(phi_ddot);
+        M(F_rod) = tau_s / (r * c);
+        M(F_piston) = M(F_rod) + M(m_rod) * M(a_rod);
+        M(dp_load) = M(F_piston) / M(A_piston);
+        M(P_mech) = tau_s * M(phi_dot);
+        M(kinematics_stale) = 0;
     }
-    c = M(cos_cached);
-    s = M(sin_cached);
-
-    /* crank kinematics x = r*sin(theta): v = r*cos*phi_dot, a = r*(cos*phi_ddot - sin*phi_dot^2) */
-    M(x_rod) = r * s;
-    M(v_rod) = r * c * M(phi_dot);
-    M(a_rod) = r * (c * M(phi_ddot) - s * M(phi_dot) * M(phi_dot));
-
-    /* statics through the lever: tau_s = F_rod * r * cos(theta), so F_rod*v_rod = tau_s*phi_dot */
-    tau_s = M(tau_load) + M(J_surface) * M(phi_ddot);
-    M(F_rod) = tau_s / (r * c);
-    M(F_piston) = M(F_rod) + M(m_rod) * M(a_rod);
-    M(dp_load) = M(F_piston) / M(A_piston);
-    M(P_mech) = tau_s * M(phi_dot);
 
     /* supply flow: metered A*|v| in both directions + laminar leakage */
     M(Q_leak) = M(Q_leak_nom) * M(p_sys) / M(p_nom);
@@ -122,6 +117,9 @@ static Status setParameter(ModelInstance *comp, ValueReference vr, double *field
 }
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
+    if (vr != vr_p_sys) {
+        M(kinematics_stale) = 1;
+    }
     switch (vr) {
         case vr_phi: M(phi) = value; return OK;
         case vr_phi_dot: M(phi_dot) = value; return OK;
