@@ -195,33 +195,13 @@ void vibSetupExperiment(ModelInstance *comp, double startTime, bool stopTimeDefi
 
 /* ---- mode machine and status escalation ----------------------------------------------- */
 
-bool vibBegin(ModelInstance *comp, const char *function, unsigned allowedModes) {
-    if (comp == NULL) {
-        return false;
-    }
-    comp->function = function;
-    if (((unsigned)comp->mode & allowedModes) == 0u) {
-        logError(comp, "Illegal call sequence: %s is not allowed in mode %s", function,
-                 vibModeName(comp->mode));
-        if (comp->mode != ModeFatal) {
-            comp->mode = ModeError;
-        }
-        return false;
-    }
-    return true;
-}
-
-Status vibEnd(ModelInstance *comp, Status status) {
-    if (comp == NULL) {
-        return status;
-    }
-    if (status == Fatal) {
-        comp->mode = ModeFatal;
-    } else if (status == Error && comp->mode != ModeFatal) {
+bool vibRefuseCall(ModelInstance *comp, const char *function) {
+    logError(comp, "Illegal call sequence: %s is not allowed in mode %s", function,
+             vibModeName(comp->mode));
+    if (comp->mode != ModeFatal) {
         comp->mode = ModeError;
     }
-    comp->function = NULL;
-    return status;
+    return false;
 }
 
 Status vibNotSupported(ModelInstance *comp, const char *what) {

@@ -143,10 +143,35 @@ ModelInstance *vibCreateInstance(const char *instanceName, int fmiVersion, void 
 void vibFreeInstance(ModelInstance *comp);
 const char *vibModeName(Mode mode);
 
-/* Enter function `function`: false (and Error logged, mode -> Error) if not allowed in mode. */
-bool vibBegin(ModelInstance *comp, const char *function, unsigned allowedModes);
+/* vibBegin's refusal: log the illegal call sequence, mode -> Error (unless Fatal); false. */
+bool vibRefuseCall(ModelInstance *comp, const char *function);
+
+/* Enter function `function`: false (and Error logged, mode -> Error) if not allowed in mode.
+ * Inline, with vibEnd: every get, set and doStep goes through both. */
+static inline bool vibBegin(ModelInstance *comp, const char *function, unsigned allowedModes) {
+    if (comp == NULL) {
+        return false;
+    }
+    comp->function = function;
+    if (((unsigned)comp->mode & allowedModes) == 0u) {
+        return vibRefuseCall(comp, function);
+    }
+    return true;
+}
+
 /* Apply status escalation (Error -> ModeError, Fatal -> ModeFatal) and return status. */
-Status vibEnd(ModelInstance *comp, Status status);
+static inline Status vibEnd(ModelInstance *comp, Status status) {
+    if (comp == NULL) {
+        return status;
+    }
+    if (status == Fatal) {
+        comp->mode = ModeFatal;
+    } else if (status == Error && comp->mode != ModeFatal) {
+        comp->mode = ModeError;
+    }
+    comp->function = NULL;
+    return status;
+}
 
 void vibSetupExperiment(ModelInstance *comp, double startTime, bool stopTimeDefined,
                         double stopTime);
