@@ -21,6 +21,8 @@ Usage::
     python bench/mission.py --engine python native       # both engines side by side
     python bench/mission.py --manifest architectures/conventional.yaml --long-haul
     python bench/mission.py --smoke                      # the first 60 s only, and --memory at 36 s (CI)
+    python bench/mission.py --manifest architectures/conventional.yaml --repeat 3 --save-record new.npz
+    python bench/mission.py --compare-records old.npz new.npz   # bit-identical? max abs diff
     python bench/mission.py --csv-hours 1                # load a 1 h, 1 ms CSV profile: peak RSS
     python bench/mission.py --memory --hours 10 --dt 1e-3  # a 10 h, 1 ms mission: peak RSS
     python bench/mission.py --memory --smoke             # the same for 36 s (CI)
@@ -54,8 +56,9 @@ DEFAULT_MANIFESTS = (REPO / "architectures" / "conventional.yaml", REPO / "archi
 
 
 def one_case(manifest: str, profile: str | None, step: float, engine: str, decimation: int | None,
-             stop: float | None) -> dict[str, object]:
-    """Run one case in this process (the child) and return its figures."""
+             stop: float | None, save: str | None = None) -> dict[str, object]:
+    """Run one case in this process (the child) and return its figures; ``save``: write the
+    recorded arrays there (``.npz``, for :func:`compare_records`)."""
     from vib.graph import wire
     from vib.manifest import load_architecture
     from vib.engine import make_grid, simulate_wired
@@ -72,6 +75,11 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
     wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     its = result.loop_iterations
+    if save is not None:
+        import numpy as np
+
+        np.savez(save, time=result.time, values=result.values, loop_iterations=its,
+                 loop_residuals=result.loop_residuals, node_residuals=result.node_residuals)
     return {
         "manifest": Path(manifest).name,
         "profile": Path(str(prof.path)).name,
@@ -92,6 +100,26 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
         "peak_rss_mb": rss1 / 1e3,
         "rss_before_run_mb": rss0 / 1e3,
     }
+
+
+def compare_records(a: Path, b: Path) -> bool:
+    """Print, per recorded array of two saved runs, whether they are bit-identical and their
+    largest absolute difference; True when all are bit-identical."""
+    import numpy as np
+
+    same = True
+    with np.load(a) as x, np.load(b) as y:
+        for name in x.files:
+            u, v = x[name], y[name] if name in y.files else None
+            if v is None or u.shape != v.shape:
+                print(f"  {name}: shape {u.shape} against {None if v is None else v.shape}")
+                same = False
+                continue
+            identical = u.tobytes() == v.tobytes()
+            diff = float(np.max(np.abs(u.astype(np.float64) - v.astype(np.float64)))) if u.size else 0.0
+            print(f"  {name}: shape {u.shape}, bit-identical {identical}, max abs diff {diff:.3g}")
+            same = same and identical
+    return same
 
 
 def run_child(args: list[str]) -> dict[str, object]:
@@ -327,7 +355,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--format", choices=("parquet", "csv"), default="parquet", help="--memory: data file format")
     ap.add_argument("--treatment", nargs="+", choices=tuple(MEMORY_TREATMENTS), default=list(MEMORY_TREATMENTS))
     ap.add_argument("--memory-child", nargs=3, help=argparse.SUPPRESS)
-    ap.add_argument("--child", nargs=6, help=argparse.SUPPRESS)
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="run each case N times (cases interleaved round by round; min and median CPU)")
+    ap.add_argument("--save-record", type=Path,
+                    help="write the first manifest's recorded arrays to this .npz (native engine)")
+    ap.add_argument("--compare-records", nargs=2, type=Path, metavar=("A", "B"),
+                    help="compare two --save-record files: bit-identical? largest difference")
+    ap.add_argument("--child", nargs=7, help=argparse.SUPPRESS)
     ap.add_argument("--csv-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.memory_child:
@@ -347,11 +381,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"CSV profile of {args.csv_hours:g} h at {args.csv_step:g} s, loaded in a child process")
             show_csv(run_csv_child(path))
         return 0
+    if args.compare_records:
+        return 0 if compare_records(*args.compare_records) else 1
     if args.child:
-        manifest, profile, step, engine, decimation, stop = args.child
+        manifest, profile, step, engine, decimation, stop, save = args.child
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
         r = one_case(manifest, None if profile == "-" else profile, float(step), engine,
-                     None if decimation == "-" else int(decimation), None if stop == "-" else float(stop))
+                     None if decimation == "-" else int(decimation), None if stop == "-" else float(stop),
+                     None if save == "-" else save)
         print(json.dumps(r))
         return 0
     if args.smoke:
@@ -365,16 +402,27 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"skipped {m}: the manifest does not exist (yet)")
     stop = "-" if args.stop is None else repr(args.stop)
     print(f"missions at h = {args.step} s, one core per case")
-    for m in present:
-        for engine in args.engine:
-            show(run_child([str(m), "-", repr(args.step), engine, "-", stop]))
+    cpu: dict[tuple[str, str], list[float]] = {}
+    for rnd in range(max(args.repeat, 1)):
+        for m in present:
+            for engine in args.engine:
+                save = str(args.save_record) if args.save_record and rnd == 0 and m == present[0] else "-"
+                r = run_child([str(m), "-", repr(args.step), engine, "-", stop, save])
+                show(r)
+                if "cpu_s" in r:
+                    cpu.setdefault((m.name, engine), []).append(float(r["cpu_s"]))  # type: ignore[arg-type]
+    if args.repeat > 1:
+        for (name, engine), times in cpu.items():
+            ordered = sorted(times)
+            print(f"  {name} {engine}: CPU min {ordered[0]:.2f} s, median {ordered[len(ordered) // 2]:.2f} s "
+                  f"over {len(ordered)} runs")
     if args.long_haul and present:
         with tempfile.TemporaryDirectory(prefix="vib-longhaul-") as tmp:
             prof = long_haul_profile(Path(tmp))
             print(f"long haul at h = {args.long_step} s, recording every {args.long_decimation}th point")
             for engine in args.engine:
                 show(run_child([str(present[0]), str(prof), repr(args.long_step), engine,
-                                str(args.long_decimation), stop]))
+                                str(args.long_decimation), stop, "-"]))
     if args.smoke:  # the memory cases too, at 36 s
         return 0 if run_memory(0.01, args.dt, args.format, args.treatment) else 1
     return 0
