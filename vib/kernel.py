@@ -655,7 +655,9 @@ def _run(
     loop_iter = np.zeros((n_rec, n_loops), dtype=np.int64)
     loop_res = np.zeros((n_rec, n_loops))
     node_names = tuple(wired.node_targets)
-    node_res = np.zeros((n_rec, len(node_names)))
+    # column-major and zeroed: the kernel writes only nonzero residuals, so the columns of the
+    # nodes outside the loops (zero throughout) are pages the OS never has to provide
+    node_res = np.zeros((n_rec, len(node_names)), order="F")
     bindings = wired.profile_bindings
     bind_slots = np.array([b.slot for b in bindings], dtype=np.int64)
     bind_a = np.array([b.a for b in bindings])

@@ -207,7 +207,15 @@ def build_result(
         np.add(values, b, out=values)
     node_a = np.array([abs(wired.slot_si[wired.node_slots[nm]][0]) if wired.slot_si else 1.0
                        for nm in wired.node_targets], dtype=np.float64)
-    if len(node_a):  # in place, like values: each engine hands over its own array
+    if len(node_a) and not node_residuals.flags.c_contiguous:
+        # the native engine's column-major residuals (or their first rows): a column of zeros
+        # (a node outside the loops) stays as it is (0 * a = 0 for a finite a >= 0), and so do
+        # its pages, which the kernel never touched
+        for j, scale in enumerate(node_a):
+            column = node_residuals[:, j]
+            if scale != 1.0 and (not np.isfinite(scale) or column.any()):
+                np.multiply(column, scale, out=column)
+    elif len(node_a):  # in place, like values: each engine hands over its own array
         np.multiply(node_residuals, node_a, out=node_residuals)
     times = np.asarray(rec_k).astype(np.float64)  # start + k * step, in place
     times *= grid.step

@@ -178,7 +178,8 @@ typedef struct vk_system {
     double *rec_residuals;   /* n_rec x n_loops */
     int64_t n_nodes;
     const int64_t *nodes;
-    double *rec_node_res;    /* n_rec x n_nodes */
+    double *rec_node_res;    /* n_nodes x n_rec (column-major n_rec x n_nodes), zeroed by
+                                the caller: only nonzero residuals are written */
     int64_t rec_pos;         /* next row to record */
     /* grid */
     double t0;
@@ -636,7 +637,10 @@ static void record(vk_system *s) {
             double e = fabs(ab[2 * j] * node + ab[2 * j + 1] - v[dst[j]]);
             if (e > res) res = e;
         }
-        s->rec_node_res[row * s->n_nodes + i] = res;
+        /* column by column, into zeroed memory: a zero (+0.0, the only zero res can be) is
+           already there, and a node outside the loops has zero residuals only, so its column's
+           pages are never touched (the OS never has to provide them) */
+        if (res != 0.0) s->rec_node_res[i * s->n_rec + row] = res;
     }
     s->rec_pos = row + 1;
 }
