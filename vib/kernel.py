@@ -651,7 +651,9 @@ def _run(
     n_rec = len(rec_k)
     slots = np.ascontiguousarray(wired.record_slots, dtype=np.int64)
     n_loops = len(wired.loops)
-    data = np.empty((n_rec, len(slots)))
+    # column-major and zeroed, as node_res below: the kernel skips writing +0.0, so a signal
+    # that is 0 throughout costs no memory the OS has to provide
+    data = np.zeros((n_rec, len(slots)), order="F")
     loop_iter = np.zeros((n_rec, n_loops), dtype=np.int64)
     loop_res = np.zeros((n_rec, n_loops))
     node_names = tuple(wired.node_targets)

@@ -173,7 +173,9 @@ typedef struct vk_system {
     const int64_t *rec_k;
     int64_t n_rec_slots;
     const int64_t *rec_slots;
-    double *rec_values;      /* n_rec x n_rec_slots */
+    double *rec_values;      /* n_rec_slots x n_rec (column-major n_rec x n_rec_slots),
+                                zeroed by the caller: only values whose bits are not all zero
+                                are written */
     int64_t *rec_iterations; /* n_rec x n_loops */
     double *rec_residuals;   /* n_rec x n_loops */
     int64_t n_nodes;
@@ -617,11 +619,16 @@ static void record(vk_system *s) {
     const int64_t row = s->rec_pos;
     const double *v = s->values;
     int64_t i, j;
-    double *out = s->rec_values + row * s->n_rec_slots;
-    if (s->rec_a != NULL) {
-        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]] * s->rec_a[i] + s->rec_b[i];
-    } else {
-        for (i = 0; i < s->n_rec_slots; i++) out[i] = v[s->rec_slots[i]];
+    /* column by column, into zeroed memory: a +0.0 (all bits zero) is already there, so a
+       signal that stays 0 throughout (a probe of an idle load, a fuel term that does not
+       apply) leaves its column's pages untouched */
+    double *out = s->rec_values + row;
+    for (i = 0; i < s->n_rec_slots; i++) {
+        const double x = s->rec_a != NULL ? v[s->rec_slots[i]] * s->rec_a[i] + s->rec_b[i]
+                                          : v[s->rec_slots[i]];
+        uint64_t bits;
+        memcpy(&bits, &x, sizeof bits);
+        if (bits != 0u) out[i * s->n_rec] = x;
     }
     for (i = 0; i < s->n_loops; i++) {
         s->rec_iterations[row * s->n_loops + i] = s->iterations[i];
