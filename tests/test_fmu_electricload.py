@@ -10,6 +10,7 @@ Same expressions, same order, IEEE double: rel 1e-12 is rounding slack only.
 
 from __future__ import annotations
 
+import math
 
 import pytest
 from fmu_harness import FMUs, Harness, instantiate, reference_rows
@@ -127,3 +128,21 @@ def test_outputs_cannot_be_set(built_fmus: FMUs, version: int) -> None:
         expected = r"variable I_bus \(value reference 4\) is an output"
         with pytest.raises(FMUCallError, match=expected):
             h.set(I_bus=1.0)
+
+
+@VERSIONS
+@pytest.mark.parametrize("k_z", [0.0, 0.3])
+def test_constant_power_is_the_formula_bit_for_bit(built_fmus: FMUs, version: int, k_z: float) -> None:
+    """With k_Z = 0 the FMU skips r = V_bus/V_nom ((1 - 0) + 0*r*r is 1 exactly): P_el and
+    I_bus are still the README formula's bits, P_el = P_demand * ((1 - k_Z) + k_Z*r*r),
+    I_bus = P_el / V_bus, over one instance driven through several bus voltages (an
+    algebraic loop's iterates), down to V_min and for a load feeding the bus."""
+    with Harness(built_fmus[NAME, version], parameters={"k_Z": k_z}) as h:
+        for p_demand, v_bus in [(5000.0, 270.0), (5000.0, 268.123456789), (-1200.0, 281.5),
+                                (-0.0, 270.0), (7777.7, 50.0)]:
+            h.set(P_demand=p_demand, V_bus=v_bus)
+            r = v_bus / 270.0
+            p_el = p_demand * ((1.0 - k_z) + k_z * r * r)
+            got = h.get("P_el", "I_bus")
+            assert got == (p_el, p_el / v_bus)
+            assert math.copysign(1.0, got[0]) == math.copysign(1.0, p_el)

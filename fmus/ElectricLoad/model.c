@@ -24,8 +24,15 @@ Status calculateValues(ModelInstance *comp) {
                  M(V_bus), M(V_min));
         return Error;
     }
-    r = M(V_bus) / M(V_nom);
-    M(P_el) = M(P_demand) * ((1.0 - M(k_Z)) + M(k_Z) * r * r);
+    if (M(k_Z) == 0.0 && M(V_bus) <= M(V_nom) * 1e300) {
+        /* constant power (the default): r = V_bus/V_nom > 0 is finite here, so
+           (1 - 0) + (0*r)*r is 1.0 exactly and P_el = P_demand * 1.0 = P_demand; the same
+           bits without the division (an algebraic loop calls this again at every iterate) */
+        M(P_el) = M(P_demand);
+    } else {
+        r = M(V_bus) / M(V_nom);
+        M(P_el) = M(P_demand) * ((1.0 - M(k_Z)) + M(k_Z) * r * r);
+    }
     M(I_bus) = M(P_el) / M(V_bus);
     return OK;
 }
