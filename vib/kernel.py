@@ -89,7 +89,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 9
+_ABI_VERSION = 10
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
