@@ -202,16 +202,16 @@ def _lto_flags(compiler: tuple[str, ...]) -> tuple[str, ...]:
     The framework's FMI entry points (``fmus/common``) and the component's get/set/calculate
     functions (``model.c``) are separate translation units; LTO inlines them into each other
     (the FMUs' share of a mission drops by about a quarter). It changes no arithmetic: no
-    fast-math, ISO C (no contraction into fused multiply-adds). Clang needs a linker plugin
-    that is not always installed, so it is left out.
+    fast-math, ISO C (no contraction into fused multiply-adds). GCC is recognised by the name
+    the command resolves to (``cc`` -> ``x86_64-linux-gnu-gcc-12``), without running it: this
+    is part of every FMU's source hash, computed at each start. Clang needs a linker plugin
+    that is not always installed, and an unrecognised compiler may lack LTO: both go without.
     """
-    try:
-        done = subprocess.run([*compiler, "-dM", "-E", "-x", "c", os.devnull], capture_output=True,
-                              text=True, check=False, timeout=60)
-    except (OSError, subprocess.SubprocessError):
+    found = shutil.which(compiler[0]) if compiler else None
+    if found is None:
         return ()
-    macros = done.stdout
-    return ("-flto",) if "__GNUC__" in macros and "__clang__" not in macros else ()
+    name = Path(os.path.realpath(found)).name.lower()
+    return ("-flto",) if "gcc" in name and "clang" not in name else ()
 
 
 def _compile_command(compiler: Sequence[str], fmi_version: int) -> list[str]:
