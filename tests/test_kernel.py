@@ -589,10 +589,24 @@ def test_blas_comes_from_scipy_capsules_and_is_in_the_provenance(tmp_path, build
     blas = kernel._scipy_blas()
     assert blas.source.startswith("scipy.linalg.cython_blas/cython_lapack capsules (")
     assert blas.ddot is not None and blas.dgesv is not None  # the routines numpy uses, here
-    wired, grid = system(tmp_path, CHAIN, 2, POWER)
-    native = simulate_wired(wired, POWER, grid, engine="native")
+    wired, grid = system(tmp_path, CROSS, 2, CROSS_PROFILE)  # a node sum and a loop
+    native = simulate_wired(wired, CROSS_PROFILE, grid, engine="native")
     assert native.engine == {"name": "native", "kernel": kernel.load_kernel().origin,
                              "blas": blas.source}
+
+
+def test_a_system_without_node_sums_or_loops_uses_no_blas(tmp_path, build_dir) -> None:
+    """The feed-forward chain calls no BLAS routine: its provenance says so, and it is
+    bit-identical to the Python engine all the same."""
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    assert not kernel._uses_blas(wired)
+    python, native = both(wired, grid, POWER)
+    assert_identical(python, native)
+    assert native.engine == {"name": "native", "kernel": kernel.load_kernel().origin,
+                             "blas": "none (no node sums or algebraic loops)"}
+    (tmp_path / "cross").mkdir()
+    crossed, _ = system(tmp_path / "cross", CROSS, 2, CROSS_PROFILE)
+    assert kernel._uses_blas(crossed)
 
 
 # -- profile splines evaluated by the kernel (vk_bspline) ------------------------------------

@@ -17,7 +17,9 @@ IEEE operations in the same order. numpy's ``coef @ values`` (node sums, ``dx @ 
 and ``dgesv`` from the C functions scipy exports as capsules
 (``scipy.linalg.cython_blas.__pyx_capi__``, ``cython_lapack``), each kept only when it passes
 a bit-identity self-check against numpy (:func:`kernel_status` and the run's provenance,
-``engine.blas``, say which). Without them it uses plain loops (sequential sums, Gaussian
+``engine.blas``, say which). They are loaded (scipy.linalg imported) by the first system that
+has node sums or loops; a system with neither calls no BLAS routine, and its ``engine.blas``
+says ``none``. Without them it uses plain loops (sequential sums, Gaussian
 elimination with partial pivoting); results then differ from the Python path by rounding
 only: node sums by a few ulp of the sum of |terms|, loop solutions by at most the loop
 tolerance ``atol + rtol*|x|`` (both solutions satisfy it), propagated through the FMUs.
@@ -179,18 +181,46 @@ class _Blas:
     scalar_fast: bool = False
 
 
+#: What a system without node sums and algebraic loops uses: the kernel calls no BLAS
+#: routine for it (``dot``, ``matvec`` and the linear solve serve only those), so scipy's
+#: capsules are neither loaded nor checked.
+NO_BLAS = _Blas(None, None, None, "none (no node sums or algebraic loops)")
+
+
 @dataclass(frozen=True, slots=True)
 class Kernel:
-    """The loaded kernel library and the BLAS routines it will call."""
+    """The loaded kernel library. Its BLAS routines (:attr:`blas`: scipy.linalg's capsules)
+    and its spline evaluator (:attr:`bspline`: checked against scipy.interpolate) are found
+    and self-checked on first use only, so a run that needs neither imports no scipy."""
 
     library: Path
     origin: str  # "installed" or "compiled on first use"
     run: Any  # ctypes function vk_run
-    blas: _Blas
     prepare: Any = None  # ctypes function vk_prepare
     sizeof_xop: int = 0
-    bspline: Any = None  # ctypes function vk_bspline, or None: scipy evaluates the splines
+    vk_bspline: Any = None  # ctypes function vk_bspline, unchecked (see bspline)
     hold: Any = None  # ctypes function vk_hold
+
+    @property
+    def blas(self) -> _Blas:
+        """The BLAS/LAPACK routines for node sums and loops (imports scipy.linalg once)."""
+        return _scipy_blas()
+
+    @property
+    def bspline(self) -> Any:
+        """``vk_bspline`` if it reproduces scipy's ``BSpline`` bit for bit (checked once per
+        process: imports scipy.interpolate), else None: scipy evaluates the splines."""
+        return _checked_bspline(self.vk_bspline) if self.vk_bspline is not None else None
+
+    def blas_for(self, wired: WiredSystem) -> _Blas:
+        """:attr:`blas` when ``wired`` has node sums or algebraic loops, else :data:`NO_BLAS`."""
+        return self.blas if _uses_blas(wired) else NO_BLAS
+
+
+def _uses_blas(wired: WiredSystem) -> bool:
+    """Whether the kernel calls BLAS for this system: numpy's ``@`` and ``solve`` appear in
+    node sums and in loops only (``coef @ v``; ``dx @ dx``, ``jac @ dx``, the Newton step)."""
+    return bool(wired.loops) or any(isinstance(op, NodeSum | Loop) for op in wired.schedule)
 
 
 @dataclass(frozen=True, slots=True)
@@ -281,6 +311,19 @@ def _self_check_scalar() -> bool:
         if float(np.array([x]) @ np.array([y])) != 0.0 + x * y:
             return False
     return True
+
+
+#: id of a ``vk_bspline`` function -> (the function, kept alive so that its id stays its
+#: own; whether it passed :func:`_self_check_bspline`). ctypes functions are unhashable.
+_BSPLINE_CHECKED: dict[int, tuple[Any, bool]] = {}
+
+
+def _checked_bspline(fn: Any) -> Any:
+    """``fn`` if it passes :func:`_self_check_bspline`, else None (checked once per function)."""
+    known = _BSPLINE_CHECKED.get(id(fn))
+    if known is None or known[0] is not fn:
+        known = _BSPLINE_CHECKED[id(fn)] = (fn, _self_check_bspline(fn))
+    return fn if known[1] else None
 
 
 def _self_check_bspline(fn: Any) -> bool:
@@ -416,8 +459,7 @@ def _load(out_dir: Path) -> Kernel:
     hold = lib.vk_hold
     hold.argtypes = [_p, _p, _i64, _p, _i64, _p, _i64]
     hold.restype = None
-    return Kernel(library, origin, run, _scipy_blas(), prepare, int(lib.vk_sizeof_xop()),
-                  bspline if _self_check_bspline(bspline) else None, hold)
+    return Kernel(library, origin, run, prepare, int(lib.vk_sizeof_xop()), bspline, hold)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:
@@ -618,11 +660,11 @@ class NativeEngine:
         """
         kernel = load_kernel()
         wall0 = _time.perf_counter()
-        _log.debug("%s: native engine (%d steps, BLAS: %s)", wired.architecture.name, grid.n_steps,
-                   kernel.blas.source)
+        blas = kernel.blas_for(wired).source
+        _log.debug("%s: native engine (%d steps, BLAS: %s)", wired.architecture.name, grid.n_steps, blas)
         result = _run(kernel, wired, profile, grid, components, decimation, progress, tracker)
         return replace(result, wall_time=_time.perf_counter() - wall0,
-                       engine={"name": "native", "kernel": kernel.origin, "blas": kernel.blas.source})
+                       engine={"name": "native", "kernel": kernel.origin, "blas": blas})
 
 
 def _run(
@@ -701,8 +743,9 @@ def _run(
     s.loop_has_jac, s.iterations, s.residuals = _ptr(has_jac), _ptr(iterations), _ptr(residuals)
     s.work, s.iwork = _ptr(work), _ptr(iwork)
     s.rtol, s.atol, s.max_iter = solver.tolerance, solver.abs_tolerance, solver.max_iterations
-    s.ddot, s.dgemv, s.dgesv = kernel.blas.ddot, kernel.blas.dgemv, kernel.blas.dgesv
-    s.scalar_fast = int(kernel.blas.scalar_fast)
+    blas = kernel.blas_for(wired)
+    s.ddot, s.dgemv, s.dgesv = blas.ddot, blas.dgemv, blas.dgesv
+    s.scalar_fast = int(blas.scalar_fast)
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
     xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)
@@ -809,9 +852,11 @@ def _native_splines(kernel: Kernel, profile: ProfileLike | None,
     :class:`vib.profile.Profile`, which ``vk_bspline`` evaluates instead of scipy (the same
     bits: :func:`_self_check_bspline`), and the ``hold`` channels (sample times, samples, -1)
     that ``vk_hold`` looks up; None when there are none or the kernel has no ``vk_bspline``."""
+    if profile is None:
+        return None
     from vib.profile import Profile  # vib.profile imports scipy lazily; so does this
 
-    if kernel.bspline is None or not isinstance(profile, Profile):
+    if not isinstance(profile, Profile) or kernel.bspline is None:  # bspline: checked on first use
         return None
     out: dict[str, _Spline] = {}
     curves = getattr(profile, "_curves", {})
