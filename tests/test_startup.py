@@ -120,6 +120,76 @@ def test_vib_run_refuses_bad_input_as_validate_does(build_env, tmp_path, old: st
     assert not (out / "summary.json").exists()
 
 
+#: A feed-forward chain without a profile: no node sums, no algebraic loops, no splines.
+PLAIN_CHAIN = """\
+name: plain_chain
+grid: {start: 0, stop: 2, step: 0.01}
+components:
+  l1: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus, P_demand]}
+  l2: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus]}
+  l3: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus]}
+connections:
+  - l1.P_el -> l2.P_demand
+  - {from: l2.P_el, to: l3.P_demand, gain: 0.5}
+"""
+
+#: What a plain chain's run does not need: scipy (the kernel's BLAS capsules serve node sums
+#: and loops only, its spline check profiles only), pandas, the profile readers.
+NOT_FOR_A_PLAIN_CHAIN = ("scipy", "scipy.linalg", "scipy.interpolate", "pandas", "vib.profile", "vib.study")
+
+
+def _child_modules(manifest: Path, out: Path) -> list[str]:
+    """Run ``vib run``'s child work (:func:`vib.cli.run_manifest_child`, what the forked child
+    calls) in a fresh interpreter; the modules of :data:`NOT_FOR_A_PLAIN_CHAIN` it imported."""
+    code = (
+        "import json, sys\n"
+        "from pathlib import Path\n"
+        "from vib.cli import run_manifest_child\n"
+        f"run_manifest_child(Path({str(manifest)!r}), None, Path({str(out)!r}), None, False, (None, None, None),"
+        " 'auto', False)\n"
+        f"print(json.dumps(sorted(m for m in {NOT_FOR_A_PLAIN_CHAIN!r} if m in sys.modules)))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
+                          timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    modules: list[str] = json.loads(done.stdout.strip().splitlines()[-1])
+    return modules
+
+
+def test_a_plain_chain_run_imports_no_scipy_pandas_or_profile(build_env, tmp_path) -> None:
+    """The run of a chain without node sums, loops or profile loads none of them, and its
+    provenance says that the kernel used no BLAS (the same results: a system with loops,
+    below, does load scipy's BLAS and names it)."""
+    from vib.kernel import kernel_status
+
+    if not kernel_status().available:  # e.g. no C compiler for the kernel
+        pytest.skip("the native kernel is not available here")
+    manifest = tmp_path / "plain.yaml"
+    manifest.write_text(PLAIN_CHAIN)
+    out = tmp_path / "run"
+    assert _child_modules(manifest, out) == []
+    engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
+    assert engine["name"] == "native"
+    assert engine["blas"] == "none (no node sums or algebraic loops)"
+
+
+def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None:
+    from test_cli_run import write_case
+
+    from vib.kernel import kernel_status
+
+    status = kernel_status()
+    if not status.available:
+        pytest.skip("the native kernel is not available here")
+    manifest = write_case(tmp_path, 2)  # a bus node and an algebraic loop (and a profile)
+    out = tmp_path / "run"
+    assert "scipy.linalg" in _child_modules(manifest, out)
+    engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
+    assert engine["name"] == "native"
+    assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
+
+
 # ---------------------------------------------------------------------------------------
 # Exit codes: 64 for a command line that does not parse, 2 for a refused value
 

@@ -306,11 +306,14 @@ def run_child(
 ) -> tuple[str, int, float, dict[str, Any]]:
     """``vib run``'s work in its isolated child: simulate, write the run folder, summarize."""
     from vib.isolation import propose_grid_timeout, tracking
-    from vib.profile import load_profile
     from vib.simulation import run_to_folder
 
     source = profile if profile is not None else arch.profile
-    prof = load_profile(source) if source is not None else None
+    prof = None
+    if source is not None:  # vib.profile only for a run with a profile
+        from vib.profile import load_profile
+
+        prof = load_profile(source)
     start, stop, step = grid
     propose_grid_timeout(arch, prof, start, stop, step)
     result, summary = run_to_folder(

@@ -64,7 +64,10 @@ Scalar = bool | int | float | str
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    # defer_build: a model's validator is built when it is first used, so a process builds
+    # only what it validates (``vib run``: the summary and the Parquet metadata, not the
+    # study files); a model validated inside another is built as part of that one
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True, defer_build=True)
 
     def as_json(self) -> dict[str, Any]:
         """The fields that were given, as JSON values (what the file holds)."""

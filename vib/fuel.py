@@ -25,7 +25,6 @@ import numpy.typing as npt
 
 from vib.criteria import fuel_delta
 from vib.errors import VibError
-from vib.profile import load_profile
 
 __all__ = [
     "LHV",
@@ -171,6 +170,8 @@ def run_breakdown(result: Any) -> dict[str, Any] | None:
         return None
     phases: list[tuple[str, float, float]] = []
     if arch.profile is not None:
+        from vib.profile import load_profile  # only for a run with a profile
+
         phases = [(p.name, p.start, p.end) for p in load_profile(arch.profile).phases]
     mass = equipment_mass(arch)
     total = mass["equipment_kg"] if mass["by_component"] else None

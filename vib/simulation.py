@@ -14,7 +14,7 @@ import sys
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -27,9 +27,11 @@ from vib.fmu import ModelInfo, read_model_info, resolve_fmu
 from vib.fuel import run_breakdown, weight_criterion
 from vib.graph import WiredSystem, wire
 from vib.manifest import Architecture, interval_problems, load_architecture
-from vib.profile import Profile, load_profile
 from vib.record import RunResult, SavedRun, check_run_folder, write_run
 from vib.stepping import ComponentFactory, Grid, make_grid
+
+if TYPE_CHECKING:  # vib.profile (and its readers) only for a run with a profile
+    from vib.profile import Profile
 
 __all__ = [
     "load_architecture",
@@ -93,6 +95,10 @@ def load_components(arch: Architecture) -> dict[str, ModelInfo]:
 
 
 def _profile_for(arch: Architecture, profile: Profile | str | Path | None) -> Profile | None:
+    if profile is None and arch.profile is None:
+        return None
+    from vib.profile import Profile, load_profile
+
     if isinstance(profile, Profile):
         return profile
     if profile is not None:
