@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import sys
+import types
 from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
@@ -135,7 +136,8 @@ connections:
 
 #: What a plain chain's run does not need: scipy (the kernel's BLAS capsules serve node sums
 #: and loops only, its spline check profiles only), pandas, the profile readers.
-NOT_FOR_A_PLAIN_CHAIN = ("scipy", "scipy.linalg", "scipy.interpolate", "pandas", "vib.profile", "vib.study")
+NOT_FOR_A_PLAIN_CHAIN = ("scipy", "scipy.linalg", "scipy.interpolate", "pandas", "vib.profile", "vib.study",
+                         "pyarrow.parquet", "pyarrow.fs")  # fmt: skip
 
 
 def _child_modules(manifest: Path, out: Path) -> list[str]:
@@ -188,6 +190,42 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
     engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
     assert engine["name"] == "native"
     assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
+
+
+def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
+    """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
+    no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd")``,
+    for number columns of every kind the run folders hold, schema metadata, many row pages
+    and an empty table; and the fallback (the writer class not there) writes the same."""
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from vib import record
+
+    rng = np.random.default_rng(7)
+    n = 70_000  # several data pages, a dictionary that stays under its limit
+    smooth = np.cumsum(rng.normal(size=n))
+    tables = [
+        pa.Table.from_arrays([record._arrow(np.arange(n) * 1e-3), record._arrow(smooth),
+                              record._arrow(rng.integers(0, 50, n)), record._arrow(np.full(n, 270.0))],
+                             names=["time", "a.x", "loop.iterations", "bus.residual"]
+                             ).replace_schema_metadata({b"vib.units": b'{"a.x": "W"}', b"vib.schema": b"2"}),
+        pa.Table.from_arrays([record._arrow(rng.normal(size=300_000))], names=["time"]),  # dictionary overflows
+        pa.Table.from_arrays([record._arrow(np.empty(0))], names=["time"]),
+    ]  # fmt: skip
+
+    def public(table: pa.Table) -> bytes:
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink, compression="zstd")
+        return bytes(sink.getvalue().to_pybytes())
+
+    for table in tables:
+        assert record._parquet_bytes(table) == public(table)
+        assert pq.read_table(pa.BufferReader(record._parquet_bytes(table))).equals(table)
+    # a pyarrow without that class (pyarrow.parquet keeps its own reference to the real one)
+    monkeypatch.setitem(sys.modules, "pyarrow._parquet", types.ModuleType("pyarrow._parquet"))
+    assert record._parquet_bytes(tables[0]) == public(tables[0])
 
 
 # ---------------------------------------------------------------------------------------

@@ -24,7 +24,7 @@ import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -234,7 +234,6 @@ def write_run(
         If ``summary`` does not match the contract (a bug in its writer), naming the field.
     """
     import pyarrow as pa  # pyarrow only when a run is written or read
-    import pyarrow.parquet as pq
 
     out_dir = Path(out_dir)
     model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
@@ -248,9 +247,7 @@ def write_run(
         loops=list(result.loop_names),
     )
     table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(_parquet_meta(meta))
-    sink = pa.BufferOutputStream()
-    pq.write_table(table, sink, compression="zstd")
-    atomic_write_bytes(out_dir / "timeseries.parquet", sink.getvalue().to_pybytes())
+    atomic_write_bytes(out_dir / "timeseries.parquet", _parquet_bytes(table))
     # per recorded point: Newton iterations and residual of every loop, node residuals
     names = ["time"]
     stats = [_arrow(result.time)]
@@ -260,11 +257,40 @@ def write_run(
     for j, node in enumerate(result.node_names):
         names.append(f"{node}.residual")
         stats.append(_arrow(result.node_residuals[:, j]))
-    sink = pa.BufferOutputStream()
-    pq.write_table(pa.Table.from_arrays(stats, names=names), sink, compression="zstd")
-    atomic_write_bytes(out_dir / "loops.parquet", sink.getvalue().to_pybytes())
+    atomic_write_bytes(out_dir / "loops.parquet", _parquet_bytes(pa.Table.from_arrays(stats, names=names)))
     _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
+
+
+def _parquet_bytes(table: Any) -> bytes:
+    """``table`` as the bytes of ``pyarrow.parquet.write_table(table, sink, compression="zstd")``.
+
+    ``pyarrow.parquet`` is the Python layer over the writer of ``pyarrow._parquet``; importing
+    it imports ``pyarrow.fs`` with its S3, GCS, Azure and HDFS modules and ``ssl`` (50 to 90 ms,
+    more than the stepping of a 10^5-step chain), none of which writing into memory uses. This
+    calls that writer with exactly the arguments ``write_table`` passes it for these defaults
+    (``tests/test_startup.py`` compares the bytes with ``write_table``'s); when a pyarrow
+    release renames them, it falls back to ``write_table``.
+    """
+    import pyarrow as pa
+
+    sink = pa.BufferOutputStream()
+    try:
+        from pyarrow._parquet import ParquetWriter
+
+        writer = ParquetWriter(sink, table.schema, version="2.6", compression="zstd", use_dictionary=True,
+                               write_statistics=True, writer_engine_version="V2", data_page_version="1.0")
+    except (ImportError, TypeError):
+        import pyarrow.parquet as pq
+
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink, compression="zstd")
+    else:
+        try:
+            writer.write_table(table, row_group_size=None)
+        finally:
+            writer.close()
+    return cast(bytes, sink.getvalue().to_pybytes())
 
 
 def _arrow(values: npt.NDArray[Any]) -> Any:
