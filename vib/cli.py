@@ -335,14 +335,31 @@ def run_manifest_child(
     the architecture's name, the steps, the wall time and the text to print (the summary as
     JSON, or the criteria table).
     """
-    from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder, summary_model
+    import gc
 
-    check_run_folder(out, force=force)
-    check_writable_folder(out, "run folder")
-    arch = load_architecture(manifest)
-    if fmi_version:
-        arch = arch.with_fmi_version(fmi_version)
+    # Start-up (the modules, pydantic's validators, the manifest) allocates objects that stay
+    # alive: the cyclic collector's ~130 passes over them found ~1500 objects (0.35 MB of
+    # class-building leftovers) and cost 0.1-0.2 s, more than the stepping of a 10^5-step
+    # chain. It is off until the manifest is loaded and the modules of every run are
+    # imported; then what exists is frozen (never traversed again, the leftovers included:
+    # this is a one-run process) and it runs as usual for the simulation and after it.
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        from vib.manifest import load_architecture
+        from vib.record import check_run_folder, check_writable_folder, summary_model
+
+        check_run_folder(out, force=force)
+        check_writable_folder(out, "run folder")
+        arch = load_architecture(manifest)
+        if fmi_version:
+            arch = arch.with_fmi_version(fmi_version)
+        for module in ("vib.simulation", "pyarrow"):  # the run's, and writing its folder
+            importlib.import_module(module)
+    finally:
+        gc.freeze()
+        if enabled:
+            gc.enable()
     name, n_steps, wall, summary = run_child(arch, out, profile, force, grid, engine)
     text = _json(summary) if as_json else _format_criteria(summary_model(summary))
     return name, n_steps, wall, text
