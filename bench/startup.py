@@ -17,7 +17,7 @@ one run, each the median of the repeats, interleaved so that load changes hit al
   loaded and its splines fitted, as in a first plan);
 * a finished two-run study started again (every run skipped; target: < 3 s).
 
-``vib`` is run as the console script does (``from vib.cli import main``) with this
+``vib`` is run as the console script does (``from vib.cli import console``) with this
 interpreter and this checkout first on ``PYTHONPATH``; byte-code caching is on
 (``PYTHONDONTWRITEBYTECODE`` is removed), as in an installed vib.
 
@@ -26,6 +26,7 @@ Usage::
     python bench/startup.py             # 7 repeats (~5 min on a loaded 2-core machine)
     python bench/startup.py --repeats 3
     python bench/startup.py --smoke     # 1 repeat, a 10^3-step chain, the chain as the study (CI)
+    python bench/startup.py --run-only  # only python -c pass, the numpy + fmpy imports and vib run
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ ROOT = BENCH.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(BENCH))
 
-VIB = [sys.executable, "-c", "import sys\nfrom vib.cli import main\nsys.exit(main())"]
+VIB = [sys.executable, "-c", "import sys\nfrom vib.cli import console\nsys.exit(console())"]
 PY = sys.executable
 STEP = 1e-3
 
@@ -100,6 +101,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--smoke", action="store_true", help="1 repeat, tiny sizes (CI)")
+    parser.add_argument("--run-only", action="store_true",
+                        help="only python -c pass, import numpy, fmpy and vib run of the chain")
     args = parser.parse_args(argv)
     repeats = 1 if args.smoke else args.repeats
     steps = 1000 if args.smoke else 100_000
@@ -114,7 +117,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             plan = [*VIB, "compare", "--space", "architectures/space.yaml", "--dry-run", "--out", str(folder / "dry")]
             study = [*VIB, "compare", "architectures/seed_example.yaml", "--set", "generator.R_source=0.4,0.5",
                      "--out", str(folder / "study"), "--quiet"]  # fmt: skip
-        _wall(study, env)  # the study's runs, once: its reruns skip them all
+        if not args.run_only:
+            _wall(study, env)  # the study's runs, once: its reruns skip them all
         no_cache = {**env, "VIB_PLAN_CACHE": "off"}
         envs = {"plan, no plan cache": no_cache}
         cases: dict[str, list[str]] = {
@@ -128,6 +132,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "plan, no plan cache": plan,
             "rerun, all skipped": study,
         }
+        if args.run_only:
+            cases = {k: v for k, v in cases.items() if k in ("python -c pass", "import numpy, fmpy", "vib run (chain)")}
         for name, argv_ in cases.items():  # warm the byte-code and page caches
             _wall(argv_, envs.get(name, env))
         times: dict[str, list[float]] = {k: [] for k in cases}
@@ -138,7 +144,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     bare = t["python -c pass"]
     print(f"start-up and planning, median of {repeats} (wall time of a fresh process):")
     print(f"  python -c pass: {bare * 1e3:.0f} ms")
-    width = max(len(k) for k in t)
+    width = max(len("stepping of the chain"), *(len(k) for k in t))
     for name in [k for k in t if k.startswith("vib ") and k.endswith("--help")]:
         print(f"  {name:<{width}}  {t[name] * 1e3:7.0f} ms  {t[name] / bare:5.2f}x python -c pass   (target <= 5)")
     base_run = t["import numpy, fmpy"]
@@ -147,6 +153,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = t["vib run (chain)"]
     print(f"  {'vib run (chain)':<{width}}  {run * 1e3:7.0f} ms  {run / (stepping + base_run):5.2f}x (stepping + import numpy, fmpy)"
           "   (target <= 2)")  # fmt: skip
+    if args.run_only:
+        return 0
     base_plan = t["import numpy, scipy, pandas, fmpy, pydantic"]
     print(f"  {'import numpy, scipy, pandas, fmpy, pydantic':<{width}}  {base_plan * 1e3:7.0f} ms")
     what = "chain x 2 sets" if args.smoke else "space.yaml, 39 runs"

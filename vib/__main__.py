@@ -2,6 +2,6 @@
 
 import sys
 
-from vib.cli import main
+from vib.cli import console
 
-sys.exit(main())
+sys.exit(console())
