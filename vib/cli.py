@@ -770,7 +770,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 def console() -> int:
     """The ``vib`` console script and ``python -m vib``: :func:`main`, whose code the process
     exits with right after. What the command built is frozen first (:func:`gc.freeze`): the
-    interpreter's last collections at exit then skip it (30-50 ms after a ``vib run`` here,
+    interpreter's last collections at exit then skip it (20-50 ms after a ``vib run`` here,
     for objects that exit frees anyway). Callers in a longer-lived process use :func:`main`.
     """
     import gc
