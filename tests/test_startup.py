@@ -15,6 +15,7 @@ import os
 import shutil
 import subprocess
 import sys
+import types
 from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
@@ -118,6 +119,113 @@ def test_vib_run_refuses_bad_input_as_validate_does(build_env, tmp_path, old: st
     assert heavy == []
     assert _error_text(err, "run") == _error_text(err_v, "validate")
     assert not (out / "summary.json").exists()
+
+
+#: A feed-forward chain without a profile: no node sums, no algebraic loops, no splines.
+PLAIN_CHAIN = """\
+name: plain_chain
+grid: {start: 0, stop: 2, step: 0.01}
+components:
+  l1: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus, P_demand]}
+  l2: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus]}
+  l3: {fmu: ElectricLoad, fmi_version: 2, unconnected: [V_bus]}
+connections:
+  - l1.P_el -> l2.P_demand
+  - {from: l2.P_el, to: l3.P_demand, gain: 0.5}
+"""
+
+#: What a plain chain's run does not need: scipy (the kernel's BLAS capsules serve node sums
+#: and loops only, its spline check profiles only), pandas, the profile readers.
+NOT_FOR_A_PLAIN_CHAIN = ("scipy", "scipy.linalg", "scipy.interpolate", "pandas", "vib.profile", "vib.study",
+                         "pyarrow.parquet", "pyarrow.fs")  # fmt: skip
+
+
+def _child_modules(manifest: Path, out: Path) -> list[str]:
+    """Run ``vib run``'s child work (:func:`vib.cli.run_manifest_child`, what the forked child
+    calls) in a fresh interpreter; the modules of :data:`NOT_FOR_A_PLAIN_CHAIN` it imported."""
+    code = (
+        "import json, sys\n"
+        "from pathlib import Path\n"
+        "from vib.cli import run_manifest_child\n"
+        f"run_manifest_child(Path({str(manifest)!r}), None, Path({str(out)!r}), None, False, (None, None, None),"
+        " 'auto', False)\n"
+        f"print(json.dumps(sorted(m for m in {NOT_FOR_A_PLAIN_CHAIN!r} if m in sys.modules)))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
+                          timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    modules: list[str] = json.loads(done.stdout.strip().splitlines()[-1])
+    return modules
+
+
+def test_a_plain_chain_run_imports_no_scipy_pandas_or_profile(build_env, tmp_path) -> None:
+    """The run of a chain without node sums, loops or profile loads none of them, and its
+    provenance says that the kernel used no BLAS (the same results: a system with loops,
+    below, does load scipy's BLAS and names it)."""
+    from vib.kernel import kernel_status
+
+    if not kernel_status().available:  # e.g. no C compiler for the kernel
+        pytest.skip("the native kernel is not available here")
+    manifest = tmp_path / "plain.yaml"
+    manifest.write_text(PLAIN_CHAIN)
+    out = tmp_path / "run"
+    assert _child_modules(manifest, out) == []
+    engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
+    assert engine["name"] == "native"
+    assert engine["blas"] == "none (no node sums or algebraic loops)"
+
+
+def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None:
+    from test_cli_run import write_case
+
+    from vib.kernel import kernel_status
+
+    status = kernel_status()
+    if not status.available:
+        pytest.skip("the native kernel is not available here")
+    manifest = write_case(tmp_path, 2)  # a bus node and an algebraic loop (and a profile)
+    out = tmp_path / "run"
+    assert "scipy.linalg" in _child_modules(manifest, out)
+    engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
+    assert engine["name"] == "native"
+    assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
+
+
+def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
+    """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
+    no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd")``,
+    for number columns of every kind the run folders hold, schema metadata, many row pages
+    and an empty table; and the fallback (the writer class not there) writes the same."""
+    import numpy as np
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from vib import record
+
+    rng = np.random.default_rng(7)
+    n = 70_000  # several data pages, a dictionary that stays under its limit
+    smooth = np.cumsum(rng.normal(size=n))
+    tables = [
+        pa.Table.from_arrays([record._arrow(np.arange(n) * 1e-3), record._arrow(smooth),
+                              record._arrow(rng.integers(0, 50, n)), record._arrow(np.full(n, 270.0))],
+                             names=["time", "a.x", "loop.iterations", "bus.residual"]
+                             ).replace_schema_metadata({b"vib.units": b'{"a.x": "W"}', b"vib.schema": b"2"}),
+        pa.Table.from_arrays([record._arrow(rng.normal(size=300_000))], names=["time"]),  # dictionary overflows
+        pa.Table.from_arrays([record._arrow(np.empty(0))], names=["time"]),
+    ]  # fmt: skip
+
+    def public(table: pa.Table) -> bytes:
+        sink = pa.BufferOutputStream()
+        pq.write_table(table, sink, compression="zstd")
+        return bytes(sink.getvalue().to_pybytes())
+
+    for table in tables:
+        assert record._parquet_bytes(table) == public(table)
+        assert pq.read_table(pa.BufferReader(record._parquet_bytes(table))).equals(table)
+    # a pyarrow without that class (pyarrow.parquet keeps its own reference to the real one)
+    monkeypatch.setitem(sys.modules, "pyarrow._parquet", types.ModuleType("pyarrow._parquet"))
+    assert record._parquet_bytes(tables[0]) == public(tables[0])
 
 
 # ---------------------------------------------------------------------------------------

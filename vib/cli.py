@@ -306,11 +306,14 @@ def run_child(
 ) -> tuple[str, int, float, dict[str, Any]]:
     """``vib run``'s work in its isolated child: simulate, write the run folder, summarize."""
     from vib.isolation import propose_grid_timeout, tracking
-    from vib.profile import load_profile
     from vib.simulation import run_to_folder
 
     source = profile if profile is not None else arch.profile
-    prof = load_profile(source) if source is not None else None
+    prof = None
+    if source is not None:  # vib.profile only for a run with a profile
+        from vib.profile import load_profile
+
+        prof = load_profile(source)
     start, stop, step = grid
     propose_grid_timeout(arch, prof, start, stop, step)
     result, summary = run_to_folder(
@@ -332,14 +335,31 @@ def run_manifest_child(
     the architecture's name, the steps, the wall time and the text to print (the summary as
     JSON, or the criteria table).
     """
-    from vib.manifest import load_architecture
-    from vib.record import check_run_folder, check_writable_folder, summary_model
+    import gc
 
-    check_run_folder(out, force=force)
-    check_writable_folder(out, "run folder")
-    arch = load_architecture(manifest)
-    if fmi_version:
-        arch = arch.with_fmi_version(fmi_version)
+    # Start-up (the modules, pydantic's validators, the manifest) allocates objects that stay
+    # alive: the cyclic collector's ~130 passes over them found ~1500 objects (0.35 MB of
+    # class-building leftovers) and cost 0.1-0.2 s, more than the stepping of a 10^5-step
+    # chain. It is off until the manifest is loaded and the modules of every run are
+    # imported; then what exists is frozen (never traversed again, the leftovers included:
+    # this is a one-run process) and it runs as usual for the simulation and after it.
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        from vib.manifest import load_architecture
+        from vib.record import check_run_folder, check_writable_folder, summary_model
+
+        check_run_folder(out, force=force)
+        check_writable_folder(out, "run folder")
+        arch = load_architecture(manifest)
+        if fmi_version:
+            arch = arch.with_fmi_version(fmi_version)
+        for module in ("vib.simulation", "pyarrow"):  # the run's, and writing its folder
+            importlib.import_module(module)
+    finally:
+        gc.freeze()
+        if enabled:
+            gc.enable()
     name, n_steps, wall, summary = run_child(arch, out, profile, force, grid, engine)
     text = _json(summary) if as_json else _format_criteria(summary_model(summary))
     return name, n_steps, wall, text
@@ -747,5 +767,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def console() -> int:
+    """The ``vib`` console script and ``python -m vib``: :func:`main`, whose code the process
+    exits with right after. What the command built is frozen first (:func:`gc.freeze`): the
+    interpreter's last collections at exit then skip it (20-50 ms after a ``vib run`` here,
+    for objects that exit frees anyway). Callers in a longer-lived process use :func:`main`.
+    """
+    import gc
+
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    sys.exit(console())
