@@ -41,7 +41,8 @@ values", Comput. Stat. Data Anal. 54 (2010) 1167-1178: GCV in the DCT basis.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Mapping
+import threading
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -338,7 +339,7 @@ def _default_group(unit: Unit) -> str:
     return groups.get(unit.exponents, describe_dimensions(unit))
 
 
-def load_profile(path: str | Path, *, extrapolation: Extrapolation = "error") -> Profile:
+def load_profile(path: str | Path, *, extrapolation: Extrapolation = "error", lazy: bool = False) -> Profile:
     """Load, validate and prepare a flight profile.
 
     Parameters
@@ -350,6 +351,12 @@ def load_profile(path: str | Path, *, extrapolation: Extrapolation = "error") ->
     extrapolation : {"error", "hold"}
         Outside ``[start, stop]``, :meth:`Profile.evaluate` raises (``"error"``) or holds
         the end values with zero derivatives (``"hold"``).
+    lazy : bool
+        Fit each channel's curve on its first use (its :class:`Channel`, :meth:`samples`,
+        :meth:`evaluate`) instead of all of them here. Everything that can be wrong with the
+        profile is still checked here (fitting a checked channel raises nothing of its own),
+        and the fits are the same; planning a study, which needs only the profile's
+        :attr:`~Profile.sha256` and name, then neither imports scipy nor fits anything.
 
     Returns
     -------
@@ -403,13 +410,14 @@ def load_profile(path: str | Path, *, extrapolation: Extrapolation = "error") ->
         digest = hash_file(data_path)
         table = read_parquet(data_path)
 
-    return _assemble(table, sidecar, digest, extrapolation)
+    return _assemble(table, sidecar, digest, extrapolation, lazy)
 
 
 def _assemble(
-    table: Table, sidecar: Sidecar, data_digest: Any, extrapolation: Extrapolation
+    table: Table, sidecar: Sidecar, data_digest: Any, extrapolation: Extrapolation, lazy: bool
 ) -> Profile:
-    """Check the table against the sidecar, convert to SI and fit every channel."""
+    """Check the table against the sidecar, convert to SI and fit every channel (``lazy``: on
+    first use)."""
     columns = _check_columns(table, sidecar)
     _check_cells(table, columns)
     times = _sample_times(table, sidecar, columns["time"])
@@ -419,15 +427,20 @@ def _assemble(
     if problems:
         raise_all(problems)
 
-    channels: dict[str, Channel] = {}
-    curves: dict[str, Curve] = {}
     data_sha256 = data_digest.hexdigest()
-    for name in table.names:
-        if name == "time":
-            continue
-        channels[name], curves[name] = _channel(
-            name, sidecar, times, table.columns[columns[name]], data_sha256
-        )
+    pending = {
+        name: _to_si(name, sidecar, table.columns[columns[name]], data_sha256)
+        for name in table.names
+        if name != "time"
+    }
+    fits = _Fits(pending, times)
+    if lazy:
+        channels: Mapping[str, Channel] = _Channels(fits)
+        curves: Mapping[str, Curve] = _Curves(fits)
+    else:
+        done = {name: fits.fit(name) for name in pending}
+        channels = MappingProxyType({name: chan for name, (chan, _) in done.items()})
+        curves = MappingProxyType({name: curve for name, (_, curve) in done.items()})
     digest = data_digest.copy()  # SHA-256 of the data file's bytes, then the sidecar's
     digest.update(sidecar.raw)
     data_path = table.path
@@ -437,13 +450,13 @@ def _assemble(
         start=start,
         stop=stop,
         sha256=digest.hexdigest(),
-        channels=MappingProxyType(channels),
+        channels=channels,
         phases=tuple(phases),
         description=sidecar.spec.description,
         sidecar=None if sidecar.raw == b"" and sidecar.path == data_path else sidecar.path,
         extrapolation=extrapolation,
         _times=times,
-        _curves=MappingProxyType(curves),
+        _curves=curves,
     )
 
 
@@ -622,10 +635,21 @@ def _phases(sidecar: Sidecar, start: float, stop: float, problems: list[ProfileE
     return phases
 
 
-def _channel(
-    name: str, sidecar: Sidecar, times: FloatArray, values: FloatArray, data_sha256: str
-) -> tuple[Channel, Curve]:
-    """Convert one column to SI in place and fit its treatment (or take the cached fit)."""
+@dataclass(frozen=True, slots=True)
+class _Pending:
+    """One channel converted to SI, before its fit."""
+
+    name: str
+    spec: ChannelSpec
+    unit: Unit
+    curve_spec: CurveSpec
+    time_unit: tuple[float, float]
+    data_sha256: str
+    values: FloatArray
+
+
+def _to_si(name: str, sidecar: Sidecar, values: FloatArray, data_sha256: str) -> _Pending:
+    """Convert one column to SI in place: what its fit needs."""
     chan = sidecar.spec.channels[name]
     unit = sidecar.units[name]
     # in place (the table's columns were allocated for this load): no second copy of the
@@ -635,13 +659,90 @@ def _channel(
     values.setflags(write=False)
     spec = CurveSpec(chan.treatment, chan.degree, chan.method, chan.lam, chan.cutoff, chan.order)
     time_unit = (sidecar.time_unit.factor, sidecar.time_unit.offset)
-    key = cache_key(data_sha256, name, spec, (unit.factor, unit.offset), time_unit)
+    return _Pending(name, chan, unit, spec, time_unit, data_sha256, values)
+
+
+class _Fits:
+    """The channels' fits, each made once, when first asked for (from any thread)."""
+
+    def __init__(self, pending: Mapping[str, _Pending], times: FloatArray) -> None:
+        self.names = tuple(pending)
+        self._pending = dict(pending)
+        self._times = times
+        self._done: dict[str, tuple[Channel, Curve]] = {}
+        self._lock = threading.Lock()
+
+    def fit(self, name: str) -> tuple[Channel, Curve]:
+        """The channel ``name`` (one of :attr:`names`) and its curve."""
+        done = self._done.get(name)
+        if done is None:
+            with self._lock:
+                done = self._done.get(name)
+                if done is None:
+                    done = self._done[name] = _fit(self._pending[name], self._times)
+                    del self._pending[name]  # the curve keeps the samples
+        return done
+
+
+class _Channels(Mapping[str, Channel]):
+    """``Profile.channels`` of a lazily fitted profile: names without fitting, a channel fitted
+    when it is looked up."""
+
+    def __init__(self, fits: _Fits) -> None:
+        self._fits = fits
+
+    def __getitem__(self, name: str) -> Channel:
+        if name not in self._fits.names:
+            raise KeyError(name)
+        return self._fits.fit(name)[0]
+
+    def get(self, name: str, default: Any = None) -> Any:  # a fit's own KeyError is not "unknown"
+        return self[name] if name in self._fits.names else default
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._fits.names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._fits.names)
+
+    def __len__(self) -> int:
+        return len(self._fits.names)
+
+
+class _Curves(Mapping[str, Curve]):
+    """The curves of a lazily fitted profile, each fitted when it is looked up."""
+
+    def __init__(self, fits: _Fits) -> None:
+        self._fits = fits
+
+    def __getitem__(self, name: str) -> Curve:
+        if name not in self._fits.names:
+            raise KeyError(name)
+        return self._fits.fit(name)[1]
+
+    def get(self, name: str, default: Any = None) -> Any:  # a fit's own KeyError is not "unknown"
+        return self[name] if name in self._fits.names else default
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._fits.names
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._fits.names)
+
+    def __len__(self) -> int:
+        return len(self._fits.names)
+
+
+def _fit(pending: _Pending, times: FloatArray) -> tuple[Channel, Curve]:
+    """Fit one channel's treatment (or take the cached fit)."""
+    spec, values, unit, chan = pending.curve_spec, pending.values, pending.unit, pending.spec
+    key = cache_key(pending.data_sha256, pending.name, spec, (unit.factor, unit.offset), pending.time_unit)
     fit = load_fit(key, spec, times, values)
     if fit is None:
         fit = fit_curve(spec, times, values)
         store_fit(key, spec, fit)
     channel = Channel(
-        name=name,
+        name=pending.name,
         unit=chan.unit,
         si_unit=si_unit(unit),
         treatment=chan.treatment,

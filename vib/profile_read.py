@@ -372,7 +372,6 @@ _PARQUET_BATCH_ROWS = 1 << 20
 def read_parquet(path: Path) -> Table:
     """Read a Parquet file batch by batch into float64 columns allocated once."""
     import pyarrow as pa
-    import pyarrow.compute as pc
     import pyarrow.parquet as pq
 
     try:
@@ -392,9 +391,12 @@ def read_parquet(path: Path) -> Table:
                 m = batch.num_rows
                 for i, typ in enumerate(types):
                     col = batch.column(i)
-                    if pa.types.is_integer(typ) or pa.types.is_floating(typ) or pa.types.is_boolean(typ):
-                        filled = pc.fill_null(pc.cast(col, pa.float64()), float("nan"))
-                        values = np.asarray(filled.to_numpy(zero_copy_only=False), dtype=np.float64)
+                    if pa.types.is_float64(typ):
+                        values = _float64_values(col)
+                    elif pa.types.is_integer(typ) or pa.types.is_floating(typ) or pa.types.is_boolean(typ):
+                        import pyarrow.compute as pc  # only to cast (0.1 s to import)
+
+                        values = _float64_values(pc.cast(col, pa.float64()))
                     elif pa.types.is_string(typ) or pa.types.is_large_string(typ):
                         values = np.array([_to_float(t) for t in col.to_pylist()], dtype=np.float64)
                     else:
@@ -429,6 +431,23 @@ def read_parquet(path: Path) -> Table:
         return f"non-numeric value {value!r} (type {types[col]})"
 
     return Table(path, names, tuple(columns), tuple(_indices(b) for b in bad), describe, lambda r: r + 1, None)
+
+
+def _float64_values(array: Any) -> FloatArray:
+    """A float64 Arrow array's values, NaN where null, read from its buffers.
+
+    Not ``Array.to_numpy`` or ``pc.fill_null``: both import pandas (0.4 s or more), which a
+    profile's load does not otherwise need."""
+    n = len(array)
+    if n == 0:
+        return np.empty(0, dtype=np.float64)
+    validity, data = array.buffers()
+    values = np.frombuffer(data, dtype=np.float64, count=n, offset=array.offset * 8)
+    if array.null_count:
+        bits = np.unpackbits(np.frombuffer(validity, dtype=np.uint8), bitorder="little")
+        valid = bits[array.offset : array.offset + n].astype(bool)
+        values = np.where(valid, values, np.nan)
+    return values
 
 
 def _to_float(text: str | None) -> float:

@@ -384,7 +384,8 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
     profile_path = spec.profile or (str(arch.profile) if arch.profile else None)
 
     def profile_id() -> tuple[str, str]:
-        return _profile_identity(str(profile_path), load_profile)
+        # checked in full, fitted never: a plan needs the hash and the name, the runs fit
+        return _profile_identity(str(profile_path), lambda p: load_profile(p, lazy=True))
 
     prof_sha, prof_name = cached(("profile", profile_path), profile_id) if profile_path else (None, "-")
     key = {
