@@ -816,3 +816,83 @@ def test_csv_is_read_without_copies_of_its_text(tmp_path: Path, monkeypatch: pyt
     assert table.columns[1][-1] == float("%.17g" % (math.sin(t[-1]) + 1 / 3))
     assert size > 11_000_000
     assert peak < 0.75 * size
+
+
+# --------------------------------------------------------------------------------------
+# load_profile(lazy=True): every check of a load, the fits on first use
+
+
+def _message(load: Callable[[], object]) -> str:
+    with pytest.raises(ProfileError) as info:
+        load()
+    return str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("kind", "text"),
+    [*(("data", t) for t, _ in DATA_ERRORS), *(("sidecar", t) for t, _ in SIDECAR_ERRORS)],
+)
+def test_a_lazy_load_refuses_a_bad_profile_with_the_same_error(kind: str, text: str, tmp_path: Path) -> None:
+    stem = _csv(tmp_path, text) if kind == "data" else _side(tmp_path, text)
+    assert _message(lambda: load_profile(stem, lazy=True)) == _message(lambda: load_profile(stem))
+
+
+def test_a_lazy_load_checks_the_treatments_against_the_samples(tmp_path: Path) -> None:
+    t = np.arange(40) * 0.1  # 10 Hz: Nyquist 5 Hz
+    write_csv(tmp_path / "d.csv", {"time": t[:3], "x": t[:3]})
+    sidecar(tmp_path / "d.yaml", {"x": "unit: 1, treatment: interpolate"})
+    assert "need at least 4, got 3" in _message(lambda: load_profile(tmp_path / "d", lazy=True))
+    write_csv(tmp_path / "d.csv", {"time": t, "x": t})
+    sidecar(tmp_path / "d.yaml", {"x": "unit: 1, treatment: smooth, method: lowpass, cutoff: 5"})
+    assert "below the Nyquist frequency" in _message(lambda: load_profile(tmp_path / "d", lazy=True))
+    sidecar(tmp_path / "d.yaml", {"x": "unit: 1, treatment: linear"}, "phases:\n  - {name: p, start: 0, end: 9}")
+    assert "outside the data's time range" in _message(lambda: load_profile(tmp_path / "d", lazy=True))
+
+
+def test_a_lazy_profile_fits_each_channel_once_on_first_use(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import vib.profile
+
+    monkeypatch.setenv("VIB_PROFILE_CACHE", "off")
+    fitted: list[str] = []
+    fit = vib.profile.fit_curve
+
+    def counting(spec: object, times: Array, values: Array) -> object:
+        fitted.append(str(getattr(spec, "treatment", "")))
+        return fit(spec, times, values)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(vib.profile, "fit_curve", counting)
+    t = np.arange(200) * 0.05  # 20 Hz
+    rng = np.random.default_rng(3)
+    columns = {"time": t, "a": np.sin(t), "b": np.cos(t) + 0.01 * rng.standard_normal(t.size),
+               "c": np.sin(2 * t) + 0.01 * rng.standard_normal(t.size), "d": t**2, "e": np.floor(t)}  # fmt: skip
+    pq.write_table(pa.table(columns), tmp_path / "m.parquet")  # the Parquet reader too
+    sidecar(tmp_path / "m.yaml", {"a": "unit: deg, treatment: interpolate, degree: 5",
+                                  "b": "unit: kN, treatment: smooth",
+                                  "c": "unit: 1, treatment: smooth, method: lowpass, cutoff: 2",
+                                  "d": "unit: m, treatment: linear", "e": "unit: 1, treatment: hold"},
+            "name: mission\nphases:\n  - {name: all, start: 0, end: 9.95}")  # fmt: skip
+    eager = load_profile(tmp_path / "m")
+    assert len(fitted) == 5
+    fitted.clear()
+
+    lazy = load_profile(tmp_path / "m", lazy=True)
+    assert (lazy.sha256, lazy.name, lazy.phases, lazy.start, lazy.stop) == (
+        eager.sha256, eager.name, eager.phases, eager.start, eager.stop)  # fmt: skip
+    assert list(lazy.channels) == list(eager.channels) == ["a", "b", "c", "d", "e"]
+    assert len(lazy.channels) == 5 and "b" in lazy.channels and "z" not in lazy.channels
+    assert lazy.channels.get("z") is None
+    assert fitted == []  # names, membership: nothing fitted
+    with pytest.raises(ProfileError, match="unknown channel 'bb'"):
+        lazy.evaluate("bb", 1.0)
+    assert fitted == []
+
+    assert lazy.channel("b") == eager.channel("b")  # residuals and the GCV choice included
+    assert fitted == ["smooth"]
+    grid = np.linspace(0.0, 9.95, 397)
+    for name in eager.channels:
+        for k in (0, 1, 2):
+            assert lazy.evaluate(name, grid, k).tobytes() == eager.evaluate(name, grid, k).tobytes()
+        assert lazy.samples(name).tobytes() == eager.samples(name).tobytes()
+    assert sorted(fitted) == ["hold", "interpolate", "linear", "smooth", "smooth"]  # each once
+    assert dict(lazy.channels) == dict(eager.channels)
+    assert len(fitted) == 5

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from vib.cli import main
-from vib.errors import ManifestError, StudyError
+from vib.errors import ManifestError, ProfileError, StudyError
 from vib.study import load_space, parse_sets, plan_study, run_study
 
 # --- design spaces ---------------------------------------------------------------------
@@ -277,3 +277,41 @@ def test_the_printed_summary_leads_with_the_fuel_and_ranks_like_comparison_md() 
     # the same ranking as the full table
     full = [line.split("|")[2].strip() for line in markdown_table(rows).splitlines()[2:5]]
     assert full == ["light", "heavy", "broken"]
+
+
+@pytest.mark.parametrize("cache", ["off", "on"])
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda csv, side: csv.write_text(csv.read_text().replace("\n3.0,", "\n3.0x,", 1)),
+         "calm.csv: row 5: column 'time': non-numeric value '3.0x'"),
+        (lambda csv, side: side.write_text(side.read_text().replace("treatment: linear", "treatment: smooth, method: lowpass, cutoff: 0.5")),
+         "channels.P.cutoff: 0.5 Hz must be below the Nyquist frequency 0.5 Hz"),
+        (lambda csv, side: side.write_text(side.read_text() + "phases:\n  - {name: cruise, start: 0, end: 90}\n"),
+         "phases[0] 'cruise' [0, 90] s is outside the data's time range [0, 60] s"),
+    ],
+    ids=["cell", "lowpass", "phase"],
+)  # fmt: skip
+def test_a_bad_profile_is_refused_when_the_study_is_planned(tmp_path, build_dir, monkeypatch, capsys, cache, edit,
+                                                            message) -> None:  # fmt: skip
+    # planning loads the profile without fitting it (vib.profile.load_profile(lazy=True)): it
+    # must still refuse what a load refuses, before any run, with the load's own message
+    from vib.profile import load_profile
+
+    monkeypatch.setenv("VIB_PLAN_CACHE", "off" if cache == "off" else str(tmp_path / "cache"))
+    manifests, profiles = write_study(tmp_path)
+    out = tmp_path / "out"
+    if cache == "on":  # a good profile known to the plan cache, then edited: checked again
+        assert len(plan_study(manifests, out, profiles=profiles[:1])) == 2
+    edit(tmp_path / "calm.csv", tmp_path / "calm.yaml")
+    with pytest.raises(ProfileError) as loaded:
+        load_profile(tmp_path / "calm")
+    assert message in str(loaded.value)
+    with pytest.raises(StudyError) as info:
+        plan_study(manifests, out, profiles=profiles[:1])
+    assert str(loaded.value) in str(info.value)
+    capsys.readouterr()
+    assert main(["compare", *map(str, manifests), "--profile", str(profiles[0]), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not (out / "runs").exists()
