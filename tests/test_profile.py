@@ -879,7 +879,9 @@ def test_a_lazy_profile_fits_each_channel_once_on_first_use(tmp_path: Path, monk
     assert (lazy.sha256, lazy.name, lazy.phases, lazy.start, lazy.stop) == (
         eager.sha256, eager.name, eager.phases, eager.start, eager.stop)  # fmt: skip
     assert list(lazy.channels) == list(eager.channels) == ["a", "b", "c", "d", "e"]
-    assert len(lazy.channels) == 5 and "b" in lazy.channels and "z" not in lazy.channels
+    assert len(lazy.channels) == 5
+    assert "b" in lazy.channels
+    assert "z" not in lazy.channels
     assert lazy.channels.get("z") is None
     assert fitted == []  # names, membership: nothing fitted
     with pytest.raises(ProfileError, match="unknown channel 'bb'"):

@@ -313,5 +313,6 @@ def test_a_bad_profile_is_refused_when_the_study_is_planned(tmp_path, build_dir,
     capsys.readouterr()
     assert main(["compare", *map(str, manifests), "--profile", str(profiles[0]), "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert message in err and "Traceback" not in err
+    assert message in err
+    assert "Traceback" not in err
     assert not (out / "runs").exists()
