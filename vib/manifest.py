@@ -499,6 +499,7 @@ def _parsed_yaml(path: Path) -> tuple[tuple[str, str, int, int], yamlio.Document
         if len(_PARSED) >= _PARSED_MAX:
             _PARSED.clear()
             _SYSTEMS.clear()
+            _LABELS.clear()
         _PARSED[key] = doc
     return key, doc
 
@@ -749,6 +750,48 @@ def _substitute(
     return {**data, "systems": systems}
 
 
+#: ``_dotted(key)`` of the YAML keys flattening labels (the same keys in every architecture
+#: of a design space); cleared with the parse cache.
+_LABELS: dict[tuple[Any, ...], str] = {}
+#: Flattened copies of a fragment's frozen models by (the model, the update): the same
+#: fragment flattened at the same place again (the 39 architectures of a design space) gives
+#: the same object instead of a new ``model_copy``. Each entry holds the model and the update
+#: whose ``id`` its key uses, so that no key can name another object.
+_UPDATED: dict[tuple[Any, ...], tuple[Any, Any, Any]] = {}
+_UPDATED_MAX = 200_000
+
+
+def _updated(model: Any, shared: bool, **update: Any) -> Any:
+    """``model.model_copy(update=update)``; ``shared`` (a model of a cached fragment, not of
+    the manifest itself, which is validated afresh each time): shared between equal updates
+    of the same model.
+
+    Update values are text, tuples of text or of models (by identity) and parameter dicts of
+    scalars (by type and ``repr``: 1, 1.0, True and -0.0 stay apart, as in the digest)."""
+    if not shared:
+        return model.model_copy(update=update)
+    parts: list[Any] = [id(model)]
+    for name, value in update.items():
+        if isinstance(value, str):
+            part: Any = value
+        elif isinstance(value, dict):
+            part = tuple((k, type(v).__name__, repr(v)) for k, v in value.items())
+        elif isinstance(value, tuple):
+            part = tuple(("s", v) if isinstance(v, str) else ("o", id(v)) for v in value)
+        else:
+            return model.model_copy(update=update)
+        parts += (name, part)
+    key = tuple(parts)
+    hit = _UPDATED.get(key)
+    if hit is not None and hit[0] is model:
+        return hit[2]
+    copy = model.model_copy(update=update)
+    if len(_UPDATED) >= _UPDATED_MAX:
+        _UPDATED.clear()
+    _UPDATED[key] = (model, update, copy)
+    return copy
+
+
 def _flatten(
     body: _Body,
     path: Path,
@@ -763,15 +806,20 @@ def _flatten(
     file = str(path)
 
     def src(key: tuple[Any, ...], dotted: str) -> None:
-        flat.labels[dotted] = _dotted(key)
-        line = None
-        for n in range(len(key), -1, -1):
-            if key[:n] in lines:
-                line = lines[key[:n]]
-                break
+        label = _LABELS.get(key)
+        if label is None:
+            label = _LABELS[key] = _dotted(key)
+        flat.labels[dotted] = label
+        line = lines.get(key)
+        if line is None:  # the closest enclosing key the file has
+            for n in range(len(key) - 1, -1, -1):
+                if key[:n] in lines:
+                    line = lines[key[:n]]
+                    break
         if line is not None:
             flat.sources[dotted] = (file, line)
 
+    shared = bool(prefix)  # an included fragment: (but for an SSP) the _SYSTEMS cache's models
     # names of this file's instances -> flat names; system ports resolved by the parent
     local_systems: dict[str, dict[str, str]] = {}
     for sys_name, inst in body.systems.items():
@@ -868,7 +916,7 @@ def _flatten(
             if comp == flat_name:
                 params[var] = value
         fmu_path = (path.parent / decl.fmu).resolve() if _is_path(decl.fmu) else None
-        flat.components[flat_name] = decl.model_copy(update={"parameters": params})
+        flat.components[flat_name] = _updated(decl, shared, parameters=params)
         flat.fmu_paths[flat_name] = fmu_path
         src(("components", name), f"components.{flat_name}")
         for key in ("fmu", "fmi_version", "role", "unconnected", "map"):
@@ -886,8 +934,8 @@ def _flatten(
         for i, ni in enumerate(node.inputs):
             loc = f"nodes.{flat_name}.inputs[{i}]"
             src(("nodes", name, "inputs", i), loc)
-            ins.append(ni.model_copy(update={"source": resolve(ni.source, loc)}))
-        flat.nodes[flat_name] = node.model_copy(update={"inputs": tuple(ins)})
+            ins.append(_updated(ni, shared, source=resolve(ni.source, loc)))
+        flat.nodes[flat_name] = _updated(node, shared, inputs=tuple(ins))
 
     for i, conn in enumerate(body.connections):
         loc_base = f"connections[{len(flat.connections)}]"
@@ -901,7 +949,7 @@ def _flatten(
             src(("connections", i), f"nodes.{target}.inputs[{index}]")
             added.append(NodeInput(source=source, gain=conn.gain))
             continue
-        flat.connections.append(conn.model_copy(update={"source": source, "target": target}))
+        flat.connections.append(_updated(conn, shared, source=source, target=target))
 
     for node_name, extra in node_inputs_added.items():
         node = flat.nodes[node_name]
@@ -911,19 +959,14 @@ def _flatten(
         loc = f"inputs[{len(flat.inputs)}]"
         src(("inputs", i), loc)
         flat.inputs.append(
-            binding.model_copy(
-                update={
-                    "to": resolve(binding.to, loc),
-                    "derivatives": tuple(resolve(d, loc) for d in binding.derivatives),
-                }
-            )
+            _updated(binding, shared, to=resolve(binding.to, loc), derivatives=tuple(resolve(d, loc) for d in binding.derivatives))
         )
 
     for name, probe in body.probes.items():
         flat_name = f"{prefix}{name}"
         loc = f"probes.{flat_name}"
         src(("probes", name), loc)
-        flat.probes[flat_name] = probe.model_copy(update={"signal": resolve(probe.signal, loc)})
+        flat.probes[flat_name] = _updated(probe, shared, signal=resolve(probe.signal, loc))
 
     for i, f in enumerate(body.fuel):
         loc = f"fuel[{len(flat.fuel)}]"

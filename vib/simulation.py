@@ -43,8 +43,12 @@ __all__ = [
 _log = logging.getLogger(__name__)
 
 
-def load_components(arch: Architecture) -> dict[str, ModelInfo]:
+def load_components(arch: Architecture, *, checked: dict[Any, Any] | None = None) -> dict[str, ModelInfo]:
     """Locate (building reference FMUs when needed) and read every component's FMU.
+
+    ``checked`` (kept by a caller that loads many architectures at one moment, as a study's
+    plan does) holds each FMU entry's outcome, so that the 39 architectures of a design space
+    locate and check each FMU once, not once per component of each.
 
     Raises
     ------
@@ -54,15 +58,22 @@ def load_components(arch: Architecture) -> dict[str, ModelInfo]:
     """
     infos: dict[str, ModelInfo] = {}
     problems: list[Problem] = []
+    checked = {} if checked is None else checked
     for name, decl in arch.components.items():
-        try:
-            path = resolve_fmu(decl.fmu, arch.fmu_paths[name], decl.fmi_version)
-            info = read_model_info(path)
-            # the archive checks that running it applies (unsafe entries, duplicates, zip
-            # bombs, a binary for this platform): validate refuses what run refuses
-            inspect_archive(path, require_binary=True)
-        except (FMULoadError, FMUBuildError) as e:
-            problems.append(arch.problem(f"components.{name}.fmu", str(e)))
+        entry = (decl.fmu, arch.fmu_paths[name], decl.fmi_version)
+        if entry not in checked:
+            try:
+                path = resolve_fmu(decl.fmu, arch.fmu_paths[name], decl.fmi_version)
+                # the archive checks that running it applies (unsafe entries, duplicates, zip
+                # bombs, a binary for this platform): validate refuses what run refuses
+                found = read_model_info(path)
+                inspect_archive(path, require_binary=True)
+                checked[entry] = found
+            except (FMULoadError, FMUBuildError) as e:
+                checked[entry] = str(e)
+        info = checked[entry]
+        if isinstance(info, str):
+            problems.append(arch.problem(f"components.{name}.fmu", info))
             continue
         if decl.fmi_version is not None and info.major != decl.fmi_version:
             problems.append(

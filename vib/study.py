@@ -375,7 +375,8 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
 
     def base() -> tuple[Any, Any]:
         arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
-        return arch, load_components(arch)  # builds missing reference FMUs once, here, not in N workers
+        # builds missing reference FMUs once, here, not in N workers; each FMU checked once a plan
+        return arch, load_components(arch, checked=cache.setdefault("fmus", {}))
 
     arch, infos = cached(("arch", spec.manifest, spec.substitutions), base)
     if spec.parameters:
