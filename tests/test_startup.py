@@ -400,3 +400,48 @@ def test_comparison_csv_is_what_pandas_writes(rows: list[dict[str, Any]]) -> Non
     from vib.study import CSV_FLOAT_FORMAT, comparison_csv
 
     assert comparison_csv(rows) == pd.DataFrame(rows).to_csv(index=False, float_format=CSV_FLOAT_FORMAT)
+
+
+# ---------------------------------------------------------------------------------------
+# A first plan of the design space (no plan cache): the profile checked, never fitted
+
+
+def test_a_first_plan_of_the_design_space_fits_nothing_and_imports_no_scipy_interpolate(build_env, tmp_path) -> None:
+    """Planning needs the profile's SHA-256 and name and its checks, not its splines: a fresh
+    process plans the 39 runs with zero fits and without scipy.interpolate (or pandas, which
+    Arrow's ``to_numpy`` would import); the run ids are those of the fully loaded profile."""
+    code = (
+        "import json, sys\n"
+        "import vib.profile\n"
+        "fits = []\n"
+        "fit = vib.profile._fit\n"
+        "vib.profile._fit = lambda pending, times: (fits.append(pending.name), fit(pending, times))[1]\n"
+        "from vib.study import plan_study\n"
+        "plan = plan_study([], sys.argv[1], space=sys.argv[2])\n"
+        "planned = list(fits)\n"
+        "heavy = sorted(m for m in ('scipy.interpolate', 'scipy.signal', 'scipy.optimize', 'pandas') if m in sys.modules)\n"
+        "import hashlib\n"
+        "from vib import __version__\n"
+        "from vib.manifest import load_architecture\n"
+        "from vib.simulation import load_components\n"
+        "run = plan[0].spec\n"
+        "arch = load_architecture(run.manifest, substitutions=dict(run.substitutions))\n"
+        "full = vib.profile.load_profile(arch.profile)\n"  # eager: every channel fitted
+        "key = {'manifest': arch.digest(), 'fmus': {n: i.sha256 for n, i in sorted(load_components(arch).items())},\n"
+        "       'profile': full.sha256, 'vib': __version__}\n"
+        "expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()\n"
+        "print(json.dumps([len(plan), len(set(r.profile for r in plan)), planned, heavy,\n"
+        "                  plan[0].run_id == expected, plan[0].profile == full.name, len(fits)]))\n"
+    )
+    env = {**os.environ, "VIB_PLAN_CACHE": "off",
+           "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "study"), str(ROOT / "architectures" / "space.yaml")],
+                          capture_output=True, text=True, env=env, check=False, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    runs, profiles, planned_fits, heavy, same_id, same_name, fits_after = json.loads(done.stdout.strip().splitlines()[-1])
+    assert (runs, profiles) == (39, 1)
+    assert planned_fits == []  # not one channel fitted while planning
+    assert heavy == []
+    assert same_id  # the content address of a run is the one the fully loaded profile gives
+    assert same_name
+    assert fits_after > 10  # the eager load afterwards fitted every channel: the count counts
