@@ -445,3 +445,71 @@ def test_a_first_plan_of_the_design_space_fits_nothing_and_imports_no_scipy_inte
     assert same_id  # the content address of a run is the one the fully loaded profile gives
     assert same_name
     assert fits_after > 10  # the eager load afterwards fitted every channel: the count counts
+
+
+# ---------------------------------------------------------------------------------------
+# YAML through libyaml: the same documents as the pure-Python parser, or the Python path
+
+
+def _both_parsers(text: str) -> tuple[Any, Any]:
+    """(libyaml's Document or None, the pure-Python path's Document or exception text)."""
+    fast = yamlio._parse_libyaml(text, "f.yaml", 1, yamlio.limit("nodes"), yamlio.limit("depth"))
+    saved = yamlio._CLoader
+    yamlio._CLoader = None
+    try:
+        slow: Any = yamlio.parse(text, "f.yaml")
+    except Exception as e:  # noqa: BLE001 - any outcome of the reference path is compared
+        slow = f"{type(e).__name__}: {e}"
+    finally:
+        yamlio._CLoader = saved
+    return fast, slow
+
+
+def _same_document(fast: Any, slow: Any) -> bool:
+    return (not isinstance(slow, str) and fast.data == slow.data and repr(fast.data) == repr(slow.data)
+            and dict(fast.lines) == dict(slow.lines))  # fmt: skip
+
+
+@pytest.mark.skipif(yamlio._CLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_reads_every_yaml_file_of_the_repository_as_the_python_parser_does() -> None:
+    files = sorted({*ROOT.glob("architectures/**/*.yaml"), *ROOT.glob("profiles/**/*.yaml"), *ROOT.glob("bench/**/*.yaml")})
+    assert len(files) > 15
+    fast_paths = 0
+    for path in files:
+        fast, slow = _both_parsers(path.read_bytes().decode("utf-8-sig"))
+        if fast is not None:
+            fast_paths += 1
+            assert _same_document(fast, slow), path
+    assert fast_paths == len(files)  # these files take the fast path, and read the same
+
+
+@pytest.mark.skipif(yamlio._CLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_gives_the_python_parsers_document_or_leaves_the_text_to_it() -> None:
+    """Mutated repository files and tricky scalars: whenever libyaml's path answers, the pure-
+    Python parser reads the same data and lines (a text it refuses is never accepted)."""
+    import random
+
+    texts = [p.read_text(encoding="utf-8") for p in sorted(ROOT.glob("architectures/systems/*.yaml"))[:6]]
+    alphabet = [*" \t\r\n\x85\u2028:-[]{},#&*!|>'\"%@`?.09az\u00e9", "&a ", "*a", "<<: ", "!!str ", "- ", ": ", "\n  ", "\n- ", "---"]
+    rng = random.Random(11)
+    cases = []
+    for _ in range(500):
+        text = rng.choice(texts)
+        if rng.random() < 0.5:
+            a = rng.randrange(len(text))
+            text = text[a : a + rng.randrange(300)]
+        for _ in range(rng.randrange(1, 4)):
+            pos = rng.randrange(len(text) + 1)
+            text = text[:pos] + rng.choice(alphabet) + text[pos + rng.randrange(0, 3):]
+        cases.append(text)
+    atoms = ["on", "yes", "0o17", "44e-2", "1_000", ".inf", "-.Inf", ".NaN", "0x1F", "012", "2001-12-14", "~", "Null", "tRUE",
+             "True", "-0.0", "1.", ".5", "1e", "99999999999999999999", "'a''b'", '"\\u00e9"', "!!str 1", "!!float 1", "[]", "{}"]  # fmt: skip
+    cases += [f"a: {x}\nb: [{y}, {{k: {x}}}]\n- {y}\n" for x in atoms for y in atoms[::5]]
+    cases += [f"a: {x}\nb: [{y}, {{k: {x}}}]\n" for x in atoms for y in atoms]
+    answered = 0
+    for text in cases:
+        fast, slow = _both_parsers(text)
+        if fast is not None:
+            answered += 1
+            assert _same_document(fast, slow), (text, slow)
+    assert answered > len(cases) // 4  # the fast path is taken, not only refused

@@ -352,6 +352,9 @@ def parse(text: str, path: str | Path, *, first_line: int = 1) -> Document:
     """
     file = str(path)
     max_nodes, max_depth = limit("nodes"), limit("depth")
+    fast = _parse_libyaml(text, file, first_line, max_nodes, max_depth)
+    if fast is not None:
+        return fast
     loader = _Loader(text, max_depth, max_nodes)
     try:
         try:
@@ -382,6 +385,74 @@ def parse(text: str, path: str | Path, *, first_line: int = 1) -> Document:
         msg = f"invalid YAML: nesting too deep for Python's recursion limit ({sys.getrecursionlimit()})"
         raise ManifestError([Problem(msg, path=file)]) from None
     return Document(data, lines)
+
+
+def _parse_libyaml(text: str, file: str, first_line: int, max_nodes: int, max_depth: int) -> Document | None:
+    """The document as libyaml (PyYAML's C parser and composer, some 30x faster than the
+    pure-Python ones) reads it, with :class:`_Loader`'s tags and constructors, or None for
+    anything but a clean document: a problem (a YAML error, a limit, a duplicate key, ...)
+    is then found again by the pure-Python path, which words it as it always has.
+
+    libyaml composes recursively in C, without Python's recursion limit: the nesting depth
+    and node count are first checked on its event stream (no recursion); deeper documents
+    go to the pure-Python path, which refuses them."""
+    if _CLoader is None or _NON_PRINTABLE.search(text) or "\t" in text or "?" in text or _BLOCK_COMMENT.search(text):
+        # characters the pure-Python reader refuses; what libyaml takes where PyYAML's
+        # scanner refuses it (a tab in a plain scalar, '?' inside a flow collection, a
+        # comment right after a block scalar's '|' or '>'): the pure-Python path decides
+        return None
+    try:
+        events = _CLoader(text)
+        try:
+            depth = composed = 0
+            while (event := events.get_event()) is not None:
+                if isinstance(event, yaml.CollectionEndEvent):
+                    depth -= 1
+                elif isinstance(event, yaml.NodeEvent):
+                    if depth + 1 > max_depth:
+                        return None
+                    if not isinstance(event, yaml.AliasEvent):
+                        composed += 1
+                        if composed > max_nodes:
+                            return None
+                    if isinstance(event, yaml.CollectionStartEvent):
+                        depth += 1
+        finally:
+            events.dispose()
+        composer = _CLoader(text)
+        try:
+            root = composer.get_single_node()
+        finally:
+            composer.dispose()
+        if not isinstance(root, yaml.CollectionNode):  # empty or one scalar (its line can differ)
+            return None
+        if _check_tree(root, file, first_line, max_nodes, max_depth):
+            return None
+        lines = dict(_line_map(root, first_line))
+        data = _Loader("", max_depth, max_nodes).construct_document(root)
+    except (yaml.YAMLError, ValueError, TypeError, KeyError, AttributeError, OverflowError, RecursionError):
+        return None
+    return Document(data, lines)
+
+
+_NON_PRINTABLE = yaml.reader.Reader.NON_PRINTABLE
+_BLOCK_COMMENT = re.compile(r"[|>][-+0-9]*#")
+if yaml.__with_libyaml__:
+    from yaml._yaml import CParser
+
+    class _CComposer(CParser, yaml.resolver.Resolver):
+        """libyaml's parser and composer with :class:`_Loader`'s implicit tags."""
+
+        yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers
+        yaml_path_resolvers = _Loader.yaml_path_resolvers
+
+        def __init__(self, stream: str) -> None:
+            CParser.__init__(self, stream)
+            yaml.resolver.Resolver.__init__(self)
+
+    _CLoader: type[Any] | None = _CComposer
+else:  # PyYAML built without libyaml: the pure-Python path only
+    _CLoader = None
 
 
 def _check_tree(root: yaml.Node, file: str, first_line: int, max_nodes: int, max_depth: int) -> list[Problem]:
