@@ -508,3 +508,116 @@ def test_comparison_csv_is_what_pandas_writes(rows: list[dict[str, Any]]) -> Non
     from vib.study import CSV_FLOAT_FORMAT, comparison_csv
 
     assert comparison_csv(rows) == pd.DataFrame(rows).to_csv(index=False, float_format=CSV_FLOAT_FORMAT)
+
+
+# ---------------------------------------------------------------------------------------
+# A first plan of the design space (no plan cache): the profile checked, never fitted
+
+
+def test_a_first_plan_of_the_design_space_fits_nothing_and_imports_no_scipy_interpolate(build_env, tmp_path) -> None:
+    """Planning needs the profile's SHA-256 and name and its checks, not its splines: a fresh
+    process plans the 39 runs with zero fits and without scipy.interpolate (or pandas, which
+    Arrow's ``to_numpy`` would import); the run ids are those of the fully loaded profile."""
+    code = (
+        "import json, sys\n"
+        "import vib.profile\n"
+        "fits = []\n"
+        "fit = vib.profile._fit\n"
+        "vib.profile._fit = lambda pending, times: (fits.append(pending.name), fit(pending, times))[1]\n"
+        "from vib.study import plan_study\n"
+        "plan = plan_study([], sys.argv[1], space=sys.argv[2])\n"
+        "planned = list(fits)\n"
+        "heavy = sorted(m for m in ('scipy.interpolate', 'scipy.signal', 'scipy.optimize', 'pandas') if m in sys.modules)\n"
+        "import hashlib\n"
+        "from vib import __version__\n"
+        "from vib.manifest import load_architecture\n"
+        "from vib.simulation import load_components\n"
+        "run = plan[0].spec\n"
+        "arch = load_architecture(run.manifest, substitutions=dict(run.substitutions))\n"
+        "full = vib.profile.load_profile(arch.profile)\n"  # eager: every channel fitted
+        "key = {'manifest': arch.digest(), 'fmus': {n: i.sha256 for n, i in sorted(load_components(arch).items())},\n"
+        "       'profile': full.sha256, 'vib': __version__}\n"
+        "expected = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()\n"
+        "print(json.dumps([len(plan), len(set(r.profile for r in plan)), planned, heavy,\n"
+        "                  plan[0].run_id == expected, plan[0].profile == full.name, len(fits)]))\n"
+    )
+    env = {**os.environ, "VIB_PLAN_CACHE": "off",
+           "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}  # fmt: skip
+    done = subprocess.run([sys.executable, "-c", code, str(tmp_path / "study"), str(ROOT / "architectures" / "space.yaml")],
+                          capture_output=True, text=True, env=env, check=False, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    runs, profiles, planned_fits, heavy, same_id, same_name, fits_after = json.loads(done.stdout.strip().splitlines()[-1])
+    assert (runs, profiles) == (39, 1)
+    assert planned_fits == []  # not one channel fitted while planning
+    assert heavy == []
+    assert same_id  # the content address of a run is the one the fully loaded profile gives
+    assert same_name
+    assert fits_after > 10  # the eager load afterwards fitted every channel: the count counts
+
+
+# ---------------------------------------------------------------------------------------
+# YAML through libyaml: the same documents as the pure-Python parser, or the Python path
+
+
+def _both_parsers(text: str) -> tuple[Any, Any]:
+    """(libyaml's Document or None, the pure-Python path's Document or exception text)."""
+    fast = yamlio._parse_libyaml(text, "f.yaml", 1, yamlio.limit("nodes"), yamlio.limit("depth"))
+    saved = yamlio._CLoader
+    yamlio._CLoader = None
+    try:
+        slow: Any = yamlio.parse(text, "f.yaml")
+    except Exception as e:  # noqa: BLE001 - any outcome of the reference path is compared
+        slow = f"{type(e).__name__}: {e}"
+    finally:
+        yamlio._CLoader = saved
+    return fast, slow
+
+
+def _same_document(fast: Any, slow: Any) -> bool:
+    return (not isinstance(slow, str) and fast.data == slow.data and repr(fast.data) == repr(slow.data)
+            and dict(fast.lines) == dict(slow.lines))  # fmt: skip
+
+
+@pytest.mark.skipif(yamlio._CLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_reads_every_yaml_file_of_the_repository_as_the_python_parser_does() -> None:
+    files = sorted({*ROOT.glob("architectures/**/*.yaml"), *ROOT.glob("profiles/**/*.yaml"), *ROOT.glob("bench/**/*.yaml")})
+    assert len(files) > 15
+    fast_paths = 0
+    for path in files:
+        fast, slow = _both_parsers(path.read_bytes().decode("utf-8-sig"))
+        if fast is not None:
+            fast_paths += 1
+            assert _same_document(fast, slow), path
+    assert fast_paths == len(files)  # these files take the fast path, and read the same
+
+
+@pytest.mark.skipif(yamlio._CLoader is None, reason="PyYAML without libyaml")
+def test_libyaml_gives_the_python_parsers_document_or_leaves_the_text_to_it() -> None:
+    """Mutated repository files and tricky scalars: whenever libyaml's path answers, the pure-
+    Python parser reads the same data and lines (a text it refuses is never accepted)."""
+    import random
+
+    texts = [p.read_text(encoding="utf-8") for p in sorted(ROOT.glob("architectures/systems/*.yaml"))[:6]]
+    alphabet = [*" \t\r\n\x85\u2028:-[]{},#&*!|>'\"%@`?.09az\u00e9", "&a ", "*a", "<<: ", "!!str ", "- ", ": ", "\n  ", "\n- ", "---"]
+    rng = random.Random(11)
+    cases = []
+    for _ in range(500):
+        text = rng.choice(texts)
+        if rng.random() < 0.5:
+            a = rng.randrange(len(text))
+            text = text[a : a + rng.randrange(300)]
+        for _ in range(rng.randrange(1, 4)):
+            pos = rng.randrange(len(text) + 1)
+            text = text[:pos] + rng.choice(alphabet) + text[pos + rng.randrange(0, 3):]
+        cases.append(text)
+    atoms = ["on", "yes", "0o17", "44e-2", "1_000", ".inf", "-.Inf", ".NaN", "0x1F", "012", "2001-12-14", "~", "Null", "tRUE",
+             "True", "-0.0", "1.", ".5", "1e", "99999999999999999999", "'a''b'", '"\\u00e9"', "!!str 1", "!!float 1", "[]", "{}"]  # fmt: skip
+    cases += [f"a: {x}\nb: [{y}, {{k: {x}}}]\n- {y}\n" for x in atoms for y in atoms[::5]]
+    cases += [f"a: {x}\nb: [{y}, {{k: {x}}}]\n" for x in atoms for y in atoms]
+    answered = 0
+    for text in cases:
+        fast, slow = _both_parsers(text)
+        if fast is not None:
+            answered += 1
+            assert _same_document(fast, slow), (text, slow)
+    assert answered > len(cases) // 4  # the fast path is taken, not only refused

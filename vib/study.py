@@ -375,7 +375,8 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
 
     def base() -> tuple[Any, Any]:
         arch = load_architecture(spec.manifest, substitutions=dict(spec.substitutions))
-        return arch, load_components(arch)  # builds missing reference FMUs once, here, not in N workers
+        # builds missing reference FMUs once, here, not in N workers; each FMU checked once a plan
+        return arch, load_components(arch, checked=cache.setdefault("fmus", {}))
 
     arch, infos = cached(("arch", spec.manifest, spec.substitutions), base)
     if spec.parameters:
@@ -384,7 +385,8 @@ def _run_id(spec: RunSpec, cache: dict[Any, Any] | None = None) -> tuple[str, st
     profile_path = spec.profile or (str(arch.profile) if arch.profile else None)
 
     def profile_id() -> tuple[str, str]:
-        return _profile_identity(str(profile_path), load_profile)
+        # checked in full, fitted never: a plan needs the hash and the name, the runs fit
+        return _profile_identity(str(profile_path), lambda p: load_profile(p, lazy=True))
 
     prof_sha, prof_name = cached(("profile", profile_path), profile_id) if profile_path else (None, "-")
     key = {
