@@ -15,19 +15,30 @@
  *          every load set (P_demand, V_bus), get I_bus; then outside the loop gen get
  *          (P_el, P_loss, P_shaft, tau_shaft) and every load get P_el; then doStep.
  *
- * Profile inputs are precomputed arrays (as vib's chunks). Only the stepping loop is timed, in
- * CPU time of the thread (the machine is shared; wall time would count other processes).
- * usage: c_driver chain|loop FMI N_STEPS STEP LIB_ELECTRICLOAD... [--gen LIB_GENERATOR]
+ * The work vib does per point, and no more (option --bare: the profile precomputed before the
+ * timed loop and nothing recorded, as before; kept for comparison):
+ *   - the profile is evaluated at every point inside the timed loop (the same functions of
+ *     t_k = k h as bench/overhead.py's AnalyticProfile, libm's sin);
+ *   - every point is recorded into a result buffer allocated inside the timed loop (fresh
+ *     pages, as vib's record): the time and every value vib records (each FMU variable that
+ *     vib has a slot for, the bus node; for the loop also the Newton iterations, the loop's
+ *     |residual| and the node residual), one row per point.
+ * Only the stepping loop is timed, in CPU time of the thread (the machine is shared; wall
+ * time would count other processes).
+ * usage: c_driver chain|loop FMI N_STEPS STEP LIB_ELECTRICLOAD... [--gen LIB_GENERATOR] [--bare]
  *        each LIB is "<path to .so>|<resource URI>|<guid/token>"
  * prints: ns_per_fmu_step=<ns> mean_iterations=<it> checksum=<sum of the last outputs>
  */
 #define _POSIX_C_SOURCE 200809L
+#define _DEFAULT_SOURCE /* madvise, MADV_HUGEPAGE */
 #include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <time.h>
 
 #include "fmi2FunctionTypes.h"
@@ -155,6 +166,8 @@ typedef struct {
     int n_loads;
     const double *p; /* n_loads demands at this point */
     double v_bus;
+    double *i_bus;   /* n_loads: each load's I_bus at the last residual */
+    double sum;      /* the bus node at the last residual */
 } Bus;
 
 static double residual(Bus *b, double x) {
@@ -167,8 +180,10 @@ static double residual(Bus *b, double x) {
         in[1] = b->v_bus;
         set(&b->loads[i], L_SET, 2, in);
         get(&b->loads[i], &L_I_BUS, 1, &out);
+        b->i_bus[i] = out;
         sum += out;
     }
+    b->sum = sum;
     return sum - x;
 }
 
@@ -178,15 +193,36 @@ static double now(void) {
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* the profile of bench/overhead.py at t = k h: chain_demand, or the loop's demand of load i of m */
+static double chain_demand(double t) { return 20e3 + 5e3 * sin(3.0 * t); }
+static double loop_demand(double t, int i, int m) { return (60e3 + 2e3 * sin(3.0 * t + i)) / m; }
+
+/* the result buffer: rows of `width` doubles, allocated inside the timed loop (fresh pages),
+   as numpy allocates vib's record: malloc, and from 4 MiB on transparent huge pages asked for
+   (numpy's indicate_hugepages in its allocator) */
+static double *result_rows(long n_rows, int width) {
+    size_t size = sizeof(double) * (size_t)n_rows * (size_t)width;
+    double *r = malloc(size);
+    if (r == NULL) die("out of memory for the record");
+#ifdef MADV_HUGEPAGE
+    if (size >= ((size_t)1 << 22)) {
+        size_t offset = 4096u - (size_t)((uintptr_t)r % 4096u);
+        (void)madvise((char *)r + offset, size - offset, MADV_HUGEPAGE);
+    }
+#endif
+    return r;
+}
+
 int main(int argc, char **argv) {
     const char *mode;
-    int fmi, i, n_inst = 0;
+    int fmi, i, n_inst = 0, bare = 0;
     long n_steps, k;
     double h, stop, t0, t1, checksum = 0.0, total_iterations = 0.0;
     const char *specs[256], *gen_spec = NULL;
     Inst inst[256], gen;
     char name[32];
-    if (argc < 6) die("usage: c_driver chain|loop FMI N_STEPS STEP LIB... [--gen LIB]");
+    double *rec = NULL;
+    if (argc < 6) die("usage: c_driver chain|loop FMI N_STEPS STEP LIB... [--gen LIB] [--bare]");
     mode = argv[1];
     fmi = atoi(argv[2]);
     n_steps = atol(argv[3]);
@@ -194,6 +230,8 @@ int main(int argc, char **argv) {
     for (i = 5; i < argc; i++) {
         if (strcmp(argv[i], "--gen") == 0 && i + 1 < argc) {
             gen_spec = argv[++i];
+        } else if (strcmp(argv[i], "--bare") == 0) {
+            bare = 1;
         } else if (n_inst < 256) {
             specs[n_inst++] = argv[i];
         }
@@ -205,16 +243,30 @@ int main(int argc, char **argv) {
     }
 
     if (strcmp(mode, "chain") == 0) {
-        double *profile = malloc(sizeof(double) * (size_t)(n_steps + 1));
+        /* a row: t, then per load P_demand, V_bus (unconnected: its start value), P_el, I_bus */
+        const int width = 1 + 4 * n_inst;
+        double *profile = NULL;
         double in, out[2];
-        for (k = 0; k <= n_steps; k++) profile[k] = 20e3 + 5e3 * sin(3.0 * (k * h));
+        if (bare) {
+            profile = malloc(sizeof(double) * (size_t)(n_steps + 1));
+            if (profile == NULL) die("out of memory");
+            for (k = 0; k <= n_steps; k++) profile[k] = chain_demand(k * h);
+        }
         t0 = now();
+        if (!bare) rec = result_rows(n_steps + 1, width);
         for (k = 0; k <= n_steps; k++) {
-            double t = 0.0 + (double)k * h;
-            in = profile[k];
+            double t = 0.0 + (double)k * h, *row = rec != NULL ? rec + k * width : NULL;
+            in = bare ? profile[k] : chain_demand(t);
+            if (row != NULL) row[0] = t;
             for (i = 0; i < n_inst; i++) {
                 set(&inst[i], &L_P_DEMAND, 1, &in);
                 get(&inst[i], L_GET, 2, out);
+                if (row != NULL) {
+                    row[1 + 4 * i] = in;
+                    row[2 + 4 * i] = 0.0;
+                    row[3 + 4 * i] = out[0];
+                    row[4 + 4 * i] = out[1];
+                }
                 in = out[0];
             }
             checksum += in;
@@ -226,24 +278,39 @@ int main(int argc, char **argv) {
         printf("ns_per_fmu_step=%.3f mean_iterations=0 checksum=%.17g\n",
                1e9 * (t1 - t0) / ((double)(n_steps + 1) * n_inst), checksum);
     } else if (strcmp(mode, "loop") == 0) {
-        double *profile = malloc(sizeof(double) * (size_t)(n_steps + 1) * (size_t)n_inst);
+        /* a row: t; gen I_load, omega (unconnected), V_bus, P_el, P_loss, P_shaft, tau_shaft;
+           per load P_demand, V_bus, P_el, I_bus; the bus; iterations, |residual|, node residual */
+        const int width = 1 + 7 + 4 * n_inst + 1 + 3;
+        double *profile = NULL, *p_now = malloc(sizeof(double) * (size_t)n_inst);
+        double *i_bus = malloc(sizeof(double) * (size_t)n_inst), *p_el = malloc(sizeof(double) * (size_t)n_inst);
         double x = 0.0, jac = 0.0, out[4];
         const double rtol = 1e-10, atol = 1e-12;
         int has_jac = 0;
         Bus bus;
         if (gen_spec == NULL) die("loop needs --gen");
+        if (p_now == NULL || i_bus == NULL || p_el == NULL) die("out of memory");
         open_instance(&gen, gen_spec, fmi, "gen", stop);
-        for (k = 0; k <= n_steps; k++)
-            for (i = 0; i < n_inst; i++)
-                profile[k * n_inst + i] = (60e3 + 2e3 * sin(3.0 * (k * h) + i)) / n_inst;
+        if (bare) {
+            profile = malloc(sizeof(double) * (size_t)(n_steps + 1) * (size_t)n_inst);
+            if (profile == NULL) die("out of memory");
+            for (k = 0; k <= n_steps; k++)
+                for (i = 0; i < n_inst; i++) profile[k * n_inst + i] = loop_demand(k * h, i, n_inst);
+        }
         bus.gen = &gen;
         bus.loads = inst;
         bus.n_loads = n_inst;
+        bus.i_bus = i_bus;
         t0 = now();
+        if (!bare) rec = result_rows(n_steps + 1, width);
         for (k = 0; k <= n_steps; k++) {
-            double t = 0.0 + (double)k * h, r, prev_norm = INFINITY;
+            double t = 0.0 + (double)k * h, r, prev_norm = INFINITY, *row;
             int iterations = 0, fresh = 0;
-            bus.p = profile + k * n_inst;
+            if (bare) {
+                bus.p = profile + k * n_inst;
+            } else {
+                for (i = 0; i < n_inst; i++) p_now[i] = loop_demand(t, i, n_inst);
+                bus.p = p_now;
+            }
             r = residual(&bus, x);
             while (!(fabs(r) <= atol + rtol * fmax(fabs(x), fabs(x + r)))) {
                 double norm = fabs(r), dx, r_new;
@@ -267,19 +334,50 @@ int main(int argc, char **argv) {
             total_iterations += iterations;
             get(&gen, G_AFTER, 4, out);
             checksum += out[0];
-            for (i = 0; i < n_inst; i++) get(&inst[i], &L_P_EL, 1, out);
+            for (i = 0; i < n_inst; i++) get(&inst[i], &L_P_EL, 1, &p_el[i]);
+            if (rec != NULL) {
+                row = rec + k * width;
+                row[0] = t;
+                row[1] = x;
+                row[2] = 0.0;
+                row[3] = bus.v_bus;
+                row[4] = out[0];
+                row[5] = out[1];
+                row[6] = out[2];
+                row[7] = out[3];
+                for (i = 0; i < n_inst; i++) {
+                    row[8 + 4 * i] = bus.p[i];
+                    row[9 + 4 * i] = bus.v_bus;
+                    row[10 + 4 * i] = p_el[i];
+                    row[11 + 4 * i] = i_bus[i];
+                }
+                row[8 + 4 * n_inst] = bus.sum;
+                row[9 + 4 * n_inst] = (double)iterations;
+                row[10 + 4 * n_inst] = fabs(r);
+                row[11 + 4 * n_inst] = fabs(bus.sum - x);
+            }
             if (k == n_steps) break;
             step(&gen, t, h);
             for (i = 0; i < n_inst; i++) step(&inst[i], t, h);
         }
         t1 = now();
         free(profile);
+        free(p_now);
+        free(i_bus);
+        free(p_el);
         (void)L_V_BUS;
         printf("ns_per_fmu_step=%.3f mean_iterations=%.4f checksum=%.17g\n",
                1e9 * (t1 - t0) / ((double)(n_steps + 1) * (n_inst + 1)),
                total_iterations / (double)(n_steps + 1), checksum);
     } else {
         die("unknown mode %s", mode);
+    }
+    if (rec != NULL) {
+        /* read the record back outside the timed loop, so that it cannot be optimised away */
+        double s = 0.0;
+        for (k = 0; k <= n_steps; k += 997) s += rec[k];
+        if (s != s) fputc(' ', stderr);
+        free(rec);
     }
     return 0;
 }

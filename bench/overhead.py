@@ -12,7 +12,11 @@ Two systems of cheap reference FMUs, N = 1, 3, 10, 30 instances:
 For each, the time per FMU step (wall time / (points x N)) of ``vib`` with
 ``engine="python"`` and ``engine="native"``, and of ``bench/c_driver.c``, a plain C driver
 compiled here that dlopens the same FMU binaries and makes the same FMI calls in the same
-order (for the loop: the same Newton rules). vib is timed as the difference of two run
+order (for the loop: the same Newton rules) and does the rest of vib's work per point: it
+evaluates the same profile functions at every point and records every point (time and every
+value vib records) into a result buffer it allocates in its timed loop. ``C bare`` is the same
+driver with the profile precomputed before its timed loop and nothing recorded (less work
+than vib; shown for comparison with earlier figures). vib is timed as the difference of two run
 lengths, so that loading, instantiation and initialisation cancel; the C driver times its
 stepping loop. Times are CPU time of the stepping thread (``time.thread_time``,
 ``CLOCK_THREAD_CPUTIME_ID``): the machine is shared, and wall time would count whatever else
@@ -32,7 +36,6 @@ import argparse
 import cProfile
 import pstats
 import re
-import shutil
 import statistics
 import subprocess
 import sys
@@ -46,10 +49,10 @@ from typing import Any
 
 import numpy as np
 
+from vib.engine import Grid, simulate_wired
 from vib.fmu_build import find_compiler, fmpy_headers, reference_fmu
 from vib.graph import WiredSystem, wire
 from vib.manifest import load_architecture
-from vib.engine import Grid, make_grid, simulate_wired
 from vib.simulation import load_components
 from vib.units import Unit, parse_unit
 
@@ -179,14 +182,17 @@ def extracted(fmu: Path, folder: Path, copy: int) -> str:
 
 
 def c_ns(driver: Path, kind: str, n: int, fmi: int, n_steps: int, repeats: int, folder: Path,
-         shared: bool = False) -> tuple[float, float, float]:
-    """The C driver's median ns per FMU step; ``shared``: one loaded library for all instances."""
+         shared: bool = False, bare: bool = False) -> tuple[float, float, float]:
+    """The C driver's median ns per FMU step; ``shared``: one loaded library for all instances;
+    ``bare``: the profile precomputed before the timed loop and nothing recorded."""
     load = reference_fmu("ElectricLoad", fmi)
     if kind == "chain":
         args = [extracted(load, folder, 0 if shared else i) for i in range(n)]
     else:
         args = [extracted(load, folder, 0 if shared else i) for i in range(n - 1)]
         args += ["--gen", extracted(reference_fmu("Generator", fmi), folder, 0)]
+    if bare:
+        args.append("--bare")
     samples, its, checksum = [], 0.0, 0.0
     for _ in range(repeats):
         out = subprocess.run([str(driver), kind, str(fmi), str(n_steps), repr(STEP), *args],
@@ -209,6 +215,7 @@ class Row:
     native: float
     c: float
     c_shared: float
+    c_bare: float
     iterations_vib: float
     iterations_c: float
     checksum_rel: float
@@ -222,9 +229,10 @@ def measure(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Pa
     python, _ = vib_ns(wired, profile, "python", n_python, repeats, n)
     c, its_c, check_c = c_ns(driver, kind, n, fmi, n_native, repeats, folder)
     c_shared, _, _ = c_ns(driver, kind, n, fmi, n_native, repeats, folder, shared=True)
+    c_bare, _, _ = c_ns(driver, kind, n, fmi, n_native, repeats, folder, shared=True, bare=True)
     res = simulate_wired(wired, profile, grid_of(n_native), engine="native")
     its_vib = float(res.loop_iterations.mean()) if res.loop_iterations.size else 0.0
-    return Row(kind, n, python, native, c, c_shared, its_vib, its_c, abs(check_native - check_c) / abs(check_c))
+    return Row(kind, n, python, native, c, c_shared, c_bare, its_vib, its_c, abs(check_native - check_c) / abs(check_c))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -254,10 +262,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         driver = build_driver(folder)
         print(f"orchestration overhead, FMI {args.fmi}, step {STEP} s, median of {args.repeats}; "
               "ns of CPU per FMU step (thread CPU time / (points x instances))")
-        print("plain C: one loaded copy of the FMU library per instance (as vib/fmpy load them); "
-              "C 1-lib: all instances from one copy; ratios against the faster of the two")
+        print("plain C: one loaded copy of the FMU library per instance; C 1-lib: all instances from "
+              "one copy (as vib loads them); both evaluate the profile at every point and record every "
+              "point, as vib does; ratios against the faster of the two. C bare: 1-lib, the profile "
+              "precomputed before the timed loop, nothing recorded (less work than vib)")
         print(f"{'system':8s} {'N':>3s} {'vib-python':>11s} {'vib-native':>11s} {'plain C':>9s} {'C 1-lib':>8s} "
-              f"{'native/C':>9s} {'python/C':>9s} {'iter vib':>9s} {'iter C':>7s} {'|Δsum|':>8s}")
+              f"{'native/C':>9s} {'python/C':>9s} {'C bare':>7s} {'nat/bare':>8s} {'iter vib':>9s} "
+              f"{'iter C':>7s} {'|Δsum|':>8s}")
         for kind in args.kinds:
             for n in args.n:
                 if kind == "loop" and n < 2:
@@ -265,7 +276,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 r = measure(kind, n, args.fmi, args.repeats, args.budget, folder, driver)
                 best = min(r.c, r.c_shared)
                 print(f"{r.kind:8s} {r.n:3d} {r.python:11.1f} {r.native:11.1f} {r.c:9.1f} {r.c_shared:8.1f} "
-                      f"{r.native / best:9.2f} {r.python / best:9.1f} {r.iterations_vib:9.3f} "
+                      f"{r.native / best:9.2f} {r.python / best:9.1f} {r.c_bare:7.1f} "
+                      f"{r.native / r.c_bare:8.2f} {r.iterations_vib:9.3f} "
                       f"{r.iterations_c:7.3f} {r.checksum_rel:8.1e}", flush=True)
     return 0
 

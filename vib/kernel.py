@@ -89,7 +89,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 9
+_ABI_VERSION = 10
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -133,6 +133,7 @@ class _System(ctypes.Structure):
         ("err", _Error),
         ("track", _p),
         ("rec_a", _p), ("rec_b", _p),
+        ("small_dot", _i64),
     ]
 
 
@@ -321,6 +322,42 @@ def _self_check_bspline(fn: Any) -> bool:
     return True
 
 
+#: Longest sums the kernel may add up itself instead of calling ``ddot``: OpenBLAS's x86-64
+#: ddot kernels handle blocks of 16 terms and add a shorter tail one term at a time.
+_SMALL_DOT_MAX = 15
+
+
+def _sequential_dot(x: FloatArray, y: FloatArray) -> float:
+    """``0.0 + x[0]*y[0] + x[1]*y[1] + ...`` left to right: the kernel's plain sum."""
+    total = 0.0
+    for a, b in zip(x.tolist(), y.tolist(), strict=True):
+        total += a * b
+    return total
+
+
+def small_dot_terms(reference: Callable[[FloatArray, FloatArray], float] | None = None,
+                    seed: int = 1357) -> int:
+    """The largest n <= :data:`_SMALL_DOT_MAX` such that numpy's ``x @ y`` (or
+    ``reference``) equals the plain left-to-right sum for every length 1..n on random vectors
+    whose terms span six orders of magnitude (so that any other order of additions rounds
+    differently somewhere); 0 if already one term differs. The kernel then sums node inputs
+    of at most that many terms itself, without a BLAS call (the same bits)."""
+    ref = reference if reference is not None else (lambda x, y: float(x @ y))
+    rng = np.random.default_rng(seed)
+    for n in range(1, _SMALL_DOT_MAX + 1):
+        for _ in range(200):
+            x = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
+            y = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
+            if ref(x, y) != _sequential_dot(x, y):
+                return n - 1
+    return _SMALL_DOT_MAX
+
+
+@functools.lru_cache(maxsize=1)
+def _small_dot() -> int:
+    return small_dot_terms()
+
+
 _capsule_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
     ("PyCapsule_GetName", ctypes.pythonapi))
 _capsule_pointer = ctypes.PYFUNCTYPE(_p, ctypes.py_object, ctypes.c_char_p)(
@@ -459,7 +496,6 @@ class _Plan:
         self.vrs: list[int] = []
         self.coef: list[float] = []
         self.max_width = 1
-        self.n_xops = 0
         loop_index = {id(lp): i for i, lp in enumerate(wired.loops)}
         self.components = components
         top = [*wired.schedule, *wired.late]
@@ -489,6 +525,7 @@ class _Plan:
         self.n_vec = vec_off
         self.n_jac = jac_off
         self.max_tear = max((len(lp.tear) for lp in wired.loops), default=1)
+        self.n_xops = len(self.ops)  # vk_prepare resolves every op j into xops[j]
 
     def _ints(self, slots: Any) -> int:
         off = len(self.idx)
@@ -514,9 +551,7 @@ class _Plan:
             set_off = self._exchange_vrs(op, op.set_vars, op.set_slots)
             get_off = self._exchange_vrs(op, op.get_vars, op.get_slots)
             self.max_width = max(self.max_width, len(op.set_slots), len(op.get_slots))
-            self.n_xops += 1
-            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots),
-                    self.n_xops - 1]
+            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots), 0]
         if isinstance(op, Transfer):
             n = len(op.dst)
             dst = self._ints(op.dst)
@@ -703,6 +738,8 @@ def _run(
     s.rtol, s.atol, s.max_iter = solver.tolerance, solver.abs_tolerance, solver.max_iterations
     s.ddot, s.dgemv, s.dgesv = kernel.blas.ddot, kernel.blas.dgemv, kernel.blas.dgesv
     s.scalar_fast = int(kernel.blas.scalar_fast)
+    # with numpy's own ddot (checked bit-identical), its short sums are the plain sum
+    s.small_dot = _small_dot() if kernel.blas.ddot is not None and kernel.blas.scalar_fast else 0
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
     xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)
