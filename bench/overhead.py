@@ -57,6 +57,7 @@ from vib.simulation import load_components
 from vib.units import Unit, parse_unit
 
 BENCH = Path(__file__).resolve().parent
+Stat = Callable[[Sequence[float]], float]
 STEP = 1e-3  # [s]
 
 
@@ -113,7 +114,11 @@ def loop_manifest(n: int, fmi: int) -> tuple[str, AnalyticProfile]:
     lines += ["connections:", "  - bus -> gen.I_load"] + [f"  - gen.V_bus -> {ld}.V_bus" for ld in loads]
     lines += ["inputs:"] + [f"  - {{channel: p{i}, to: {ld}.P_demand}}" for i, ld in enumerate(loads)]
     m = len(loads)  # 60 kW in total, each load varying by 2 kW / m
-    funcs = {f"p{i}": (lambda t, i=i: (60e3 + 2e3 * np.sin(3.0 * t + i)) / m) for i in range(m)}
+
+    def demand(i: int) -> Callable[[np.ndarray], np.ndarray]:
+        return lambda t: (60e3 + 2e3 * np.sin(3.0 * t + i)) / m
+
+    funcs = {f"p{i}": demand(i) for i in range(m)}
     return "\n".join(lines) + "\n", AnalyticProfile(funcs)
 
 
@@ -132,21 +137,26 @@ def grid_of(n_steps: int) -> Grid:
     return Grid(0.0, n_steps * STEP, STEP, n_steps)
 
 
-def vib_ns(wired: WiredSystem, profile: AnalyticProfile, engine: str, n_long: int, repeats: int,
-           n_fmus: int) -> tuple[float, float]:
-    """Median ns per FMU step (difference of two run lengths) and the checksum of the long run."""
+def vib_sample(wired: WiredSystem, profile: AnalyticProfile, engine: str, n_long: int
+               ) -> tuple[float, float, float]:
+    """CPU time of one run of n_long // 5 points and of one of n_long points [s], and the
+    checksum of the long run."""
     n_short = max(n_long // 5, 1)
-    samples = []
-    checksum = 0.0
-    for _ in range(repeats):
-        t0 = time.thread_time()
-        simulate_wired(wired, profile, grid_of(n_short), engine=engine)  # type: ignore[arg-type]
-        t1 = time.thread_time()
-        result = simulate_wired(wired, profile, grid_of(n_long), engine=engine)  # type: ignore[arg-type]
-        t2 = time.thread_time()
-        samples.append(((t2 - t1) - (t1 - t0)) / ((n_long - n_short) * n_fmus) * 1e9)
-        checksum = float(np.sum(result.values[:, result.columns.index(_checked(wired))]))
-    return statistics.median(samples), checksum
+    t0 = time.thread_time()
+    simulate_wired(wired, profile, grid_of(n_short), engine=engine)  # type: ignore[arg-type]
+    t1 = time.thread_time()
+    result = simulate_wired(wired, profile, grid_of(n_long), engine=engine)  # type: ignore[arg-type]
+    t2 = time.thread_time()
+    return t1 - t0, t2 - t1, float(np.sum(result.values[:, result.columns.index(_checked(wired))]))
+
+
+def vib_ns(samples: Sequence[tuple[float, float, float]], n_long: int, n_fmus: int, stat: Stat) -> float:
+    """ns per FMU step from vib samples: the difference of the two run lengths (setup cancels),
+    each length's CPU time taken as ``stat`` (min or median) over the repeats."""
+    n_short = max(n_long // 5, 1)
+    short = stat([a for a, _b, _c in samples])
+    long = stat([b for _a, b, _c in samples])
+    return (long - short) / ((n_long - n_short) * n_fmus) * 1e9
 
 
 def _checked(wired: WiredSystem) -> str:
@@ -181,9 +191,8 @@ def extracted(fmu: Path, folder: Path, copy: int) -> str:
     return f"{so}|{(target / 'resources').as_uri()}|{info.token}"
 
 
-def c_ns(driver: Path, kind: str, n: int, fmi: int, n_steps: int, repeats: int, folder: Path,
-         shared: bool = False, bare: bool = False) -> tuple[float, float, float]:
-    """The C driver's median ns per FMU step; ``shared``: one loaded library for all instances;
+def c_args(kind: str, n: int, fmi: int, folder: Path, shared: bool = False, bare: bool = False) -> list[str]:
+    """The C driver's instance arguments; ``shared``: one loaded library for all instances;
     ``bare``: the profile precomputed before the timed loop and nothing recorded."""
     load = reference_fmu("ElectricLoad", fmi)
     if kind == "chain":
@@ -193,15 +202,15 @@ def c_ns(driver: Path, kind: str, n: int, fmi: int, n_steps: int, repeats: int, 
         args += ["--gen", extracted(reference_fmu("Generator", fmi), folder, 0)]
     if bare:
         args.append("--bare")
-    samples, its, checksum = [], 0.0, 0.0
-    for _ in range(repeats):
-        out = subprocess.run([str(driver), kind, str(fmi), str(n_steps), repr(STEP), *args],
-                             check=True, capture_output=True, text=True).stdout
-        fields = dict(re.findall(r"(\w+)=(\S+)", out))
-        samples.append(float(fields["ns_per_fmu_step"]))
-        its = float(fields["mean_iterations"])
-        checksum = float(fields["checksum"])
-    return statistics.median(samples), its, checksum
+    return args
+
+
+def c_sample(driver: Path, kind: str, fmi: int, n_steps: int, args: Sequence[str]) -> tuple[float, float, float]:
+    """One C driver run: ns per FMU step of its timed loop, mean Newton iterations, checksum."""
+    out = subprocess.run([str(driver), kind, str(fmi), str(n_steps), repr(STEP), *args],
+                         check=True, capture_output=True, text=True).stdout
+    fields = dict(re.findall(r"(\w+)=(\S+)", out))
+    return float(fields["ns_per_fmu_step"]), float(fields["mean_iterations"]), float(fields["checksum"])
 
 
 # ---------------------------------------------------------------------------------------
@@ -221,18 +230,32 @@ class Row:
     checksum_rel: float
 
 
-def measure(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Path, driver: Path) -> Row:
+def measure(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Path, driver: Path,
+            stat: Stat) -> Row:
+    """One row. The native and C runs alternate within every repeat (the machine's load
+    changes over minutes: each repeat sees the same conditions for both); then the Python
+    engine's repeats."""
     wired, profile = wired_system(kind, n, fmi, folder)
     n_native = max(int(budget / n), 200)
     n_python = max(int(budget / 15 / n), 200)
-    native, check_native = vib_ns(wired, profile, "native", n_native, repeats, n)
-    python, _ = vib_ns(wired, profile, "python", n_python, repeats, n)
-    c, its_c, check_c = c_ns(driver, kind, n, fmi, n_native, repeats, folder)
-    c_shared, _, _ = c_ns(driver, kind, n, fmi, n_native, repeats, folder, shared=True)
-    c_bare, _, _ = c_ns(driver, kind, n, fmi, n_native, repeats, folder, shared=True, bare=True)
+    variants = {"c": c_args(kind, n, fmi, folder), "c_shared": c_args(kind, n, fmi, folder, shared=True),
+                "c_bare": c_args(kind, n, fmi, folder, shared=True, bare=True)}
+    for engine in ("native", "python"):  # warm-up: the kernel's first load, first calls
+        simulate_wired(wired, profile, grid_of(200), engine=engine)
+    native: list[tuple[float, float, float]] = []
+    c: dict[str, list[tuple[float, float, float]]] = {k: [] for k in variants}
+    for _ in range(repeats):
+        native.append(vib_sample(wired, profile, "native", n_native))
+        for key, args in variants.items():
+            c[key].append(c_sample(driver, kind, fmi, n_native, args))
+    python = [vib_sample(wired, profile, "python", n_python) for _ in range(repeats)]
     res = simulate_wired(wired, profile, grid_of(n_native), engine="native")
     its_vib = float(res.loop_iterations.mean()) if res.loop_iterations.size else 0.0
-    return Row(kind, n, python, native, c, c_shared, c_bare, its_vib, its_c, abs(check_native - check_c) / abs(check_c))
+    check_native, check_c = native[-1][2], c["c"][-1][2]
+    c_ns = {key: stat([x for x, _i, _s in samples]) for key, samples in c.items()}
+    return Row(kind, n, vib_ns(python, n_python, n, stat), vib_ns(native, n_native, n, stat),
+               c_ns["c"], c_ns["c_shared"], c_ns["c_bare"], its_vib, c["c"][-1][1],
+               abs(check_native - check_c) / abs(check_c))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -241,6 +264,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--n", type=int, nargs="+", default=[1, 3, 10, 30], help="instances per system")
     ap.add_argument("--fmi", type=int, choices=(2, 3), default=2)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--stat", choices=("min", "median"), default="min",
+                    help="of each run length's CPU time over the repeats (min: the least disturbed)")
     ap.add_argument("--budget", type=float, default=2e6, help="FMU steps per native/C run (Python: 1/15)")
     ap.add_argument("--kinds", nargs="+", choices=tuple(MANIFESTS), default=list(MANIFESTS))
     ap.add_argument("--smoke", action="store_true", help="tiny sizes, one repeat (CI)")
@@ -260,7 +285,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 pstats.Stats(prof).sort_stats("tottime").print_stats(12)
             return 0
         driver = build_driver(folder)
-        print(f"orchestration overhead, FMI {args.fmi}, step {STEP} s, median of {args.repeats}; "
+        stat: Stat = min if args.stat == "min" else statistics.median
+        print(f"orchestration overhead, FMI {args.fmi}, step {STEP} s, {args.stat} of {args.repeats}; "
               "ns of CPU per FMU step (thread CPU time / (points x instances))")
         print("plain C: one loaded copy of the FMU library per instance; C 1-lib: all instances from "
               "one copy (as vib loads them); both evaluate the profile at every point and record every "
@@ -273,7 +299,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for n in args.n:
                 if kind == "loop" and n < 2:
                     continue
-                r = measure(kind, n, args.fmi, args.repeats, args.budget, folder, driver)
+                r = measure(kind, n, args.fmi, args.repeats, args.budget, folder, driver, stat)
                 best = min(r.c, r.c_shared)
                 print(f"{r.kind:8s} {r.n:3d} {r.python:11.1f} {r.native:11.1f} {r.c:9.1f} {r.c_shared:8.1f} "
                       f"{r.native / best:9.2f} {r.python / best:9.1f} {r.c_bare:7.1f} "

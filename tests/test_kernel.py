@@ -187,6 +187,108 @@ def test_generator_bus_loop_is_bit_identical(tmp_path, build_dir, fmi: int) -> N
     assert native.node_residuals.max() <= 1e-12 * 300  # |bus - gen.I_load| within the tolerance
 
 
+def _steps(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    # pa: 50 kW, a jump to 150 kW at t = 0.25 s; pb: 20 kW, from 0.5 s a ramp of 1 mW/s,
+    # from 0.7 s a ramp of 10 kW/s (starting at 21 kW)
+    pa = np.where(t < 0.25 - 1e-9, 50e3, 150e3) + 0.0 * t
+    pb = np.where(t < 0.5 - 1e-9, 20e3, np.where(t < 0.7 - 1e-9, 20e3 + 1e-3 * (t - 0.5),
+                                                 21e3 + 1e4 * (t - 0.7)))
+    return pa, pb
+
+
+STEPS_PROFILE = AnalyticProfile(
+    {"pa": (lambda t: _steps(t)[0], None, None), "pb": (lambda t: _steps(t)[1], None, None)},
+    units={"pa": "W", "pb": "W"},
+)
+
+
+@FMI
+def test_loop_newton_with_zero_one_and_several_iterations(tmp_path, build_dir, fmi: int) -> None:
+    # The kernel's one-tear-variable residual and its resolved ops, on every path of the
+    # solver: a constant demand (the last solution is still one: 0 iterations), a jump (the
+    # kept Jacobian, refreshed when the residual does not halve: several), a ramp of 1 mW/s
+    # (1 iteration) and a steep ramp (the Broyden-updated Jacobian: 3).
+    wired, grid = system(tmp_path, BUS, fmi, STEPS_PROFILE)
+    python, native = both(wired, grid, STEPS_PROFILE)
+    assert_identical(python, native)
+    its = native.loop_iterations[:, 0]
+    t = native.time
+    assert (its[t < 0.25 - 1e-9] == 0).all()
+    assert its[np.isclose(t, 0.25)][0] >= 3  # the jump
+    assert (its[(t > 0.25 + 1e-9) & (t < 0.5 - 1e-9)] == 0).all()
+    assert (its[(t > 0.5 + 1e-9) & (t < 0.7 - 1e-9)] == 1).all()
+    assert (its[t > 0.7 + 1e-9] >= 2).all()
+    pa, pb = _steps(t)
+    v = (270.0 + np.sqrt(270.0**2 - 4 * 0.0243 * (pa + pb))) / 2
+    np.testing.assert_allclose(native.signal("gen.V_bus"), v, rtol=1e-12)
+
+
+def wide_bus(n_loads: int) -> str:
+    loads = [f"l{i}" for i in range(n_loads)]
+    lines = ["name: wide", "grid: {start: 0, stop: 0.2, step: 0.02}",
+             "solver: {tolerance: 1.0e-12, abs_tolerance: 0}", "components:",
+             "  gen: {fmu: Generator, fmi_version: FMI, unconnected: [omega]}"]
+    lines += [f"  {ld}: {{fmu: ElectricLoad, fmi_version: FMI}}" for ld in loads]
+    lines += ["nodes:", f"  bus: {{domain: electric, inputs: [{', '.join(f'{ld}.I_bus' for ld in loads)}]}}"]
+    lines += ["connections:", "  - bus -> gen.I_load"] + [f"  - gen.V_bus -> {ld}.V_bus" for ld in loads]
+    lines += ["inputs:"] + [f"  - {{channel: p{i}, to: {ld}.P_demand}}" for i, ld in enumerate(loads)]
+    return "\n".join(lines) + "\n"
+
+
+def wide_demand(i: int) -> Callable[[np.ndarray], np.ndarray]:
+    # load i: 100 W * 1.6^i (0.1 to 73 kW: the bus currents span three orders of magnitude,
+    # so that a sum in another order rounds differently), +10 % per second
+    return lambda t: 100.0 * 1.6**i * (1.0 + 0.1 * t)
+
+
+@pytest.mark.parametrize("n_loads", [kernel._SMALL_DOT_MAX, kernel._SMALL_DOT_MAX + 2])
+def test_node_sums_short_and_long_are_bit_identical(tmp_path, build_dir, n_loads: int) -> None:
+    # A bus node of 15 terms is added up by the kernel itself (numpy's ddot adds a sum that
+    # short one term at a time), one of 17 goes through ddot: numpy's bits either way.
+    prof = AnalyticProfile({f"p{i}": (wide_demand(i), None, None) for i in range(n_loads)},
+                           units={f"p{i}": "W" for i in range(n_loads)})
+    wired, grid = system(tmp_path, wide_bus(n_loads), 2, prof)
+    python, native = both(wired, grid, prof)
+    if numpy_blas():
+        assert_identical(python, native)
+    else:
+        np.testing.assert_allclose(native.values, python.values, rtol=1e-12)
+    # constant-power loads of P = sum of p_i in all on the generator: V^2 - 270 V + R P = 0
+    p = sum(wide_demand(i)(native.time) for i in range(n_loads))
+    v = (270.0 + np.sqrt(270.0**2 - 4 * 0.0243 * p)) / 2
+    np.testing.assert_allclose(native.signal("gen.V_bus"), v, rtol=1e-12)
+    np.testing.assert_allclose(native.signal("bus"), p / v, rtol=1e-11)
+
+
+def test_short_sums_are_the_plain_sum_only_where_numpy_agrees() -> None:
+    # the kernel adds up node sums of at most small_dot_terms() terms itself: the longest
+    # length up to which the reference is the left-to-right sum 0.0 + x0*y0 + x1*y1 + ...
+    def left_to_right(x: np.ndarray, y: np.ndarray) -> float:
+        total = 0.0
+        for a, b in zip(x.tolist(), y.tolist(), strict=True):
+            total += a * b
+        return total
+
+    def pairs_from(n0: int) -> Callable[[np.ndarray, np.ndarray], float]:
+        # left to right below n0 terms, else two partial sums (as a SIMD kernel would)
+        def ref(x: np.ndarray, y: np.ndarray) -> float:
+            if len(x) < n0:
+                return left_to_right(x, y)
+            return 0.0 + (left_to_right(x[0::2], y[0::2]) + left_to_right(x[1::2], y[1::2]))
+        return ref
+
+    assert kernel.small_dot_terms(left_to_right) == kernel._SMALL_DOT_MAX
+    assert kernel.small_dot_terms(pairs_from(6)) == 5
+    assert kernel.small_dot_terms(lambda x, y: float(sum(reversed((x * y).tolist())))) == 2
+    assert kernel.small_dot_terms(lambda x, y: left_to_right(x, y) * (1 + 2**-52)) == 0
+    if numpy_blas():  # numpy's own x @ y here, which the kernel's sums must reproduce
+        n = kernel.small_dot_terms()
+        rng = np.random.default_rng(5)
+        for m in range(1, n + 1):
+            x, y = rng.normal(size=m), rng.normal(size=m)
+            assert float(x @ y) == left_to_right(x, y)
+
+
 CROSS = """\
 name: cross
 grid: {start: 0, stop: 1, step: 0.1}

@@ -738,8 +738,9 @@ def _run(
     s.rtol, s.atol, s.max_iter = solver.tolerance, solver.abs_tolerance, solver.max_iterations
     s.ddot, s.dgemv, s.dgesv = kernel.blas.ddot, kernel.blas.dgemv, kernel.blas.dgesv
     s.scalar_fast = int(kernel.blas.scalar_fast)
-    # with numpy's own ddot (checked bit-identical), its short sums are the plain sum
-    s.small_dot = _small_dot() if kernel.blas.ddot is not None and kernel.blas.scalar_fast else 0
+    # node sums of at most this many terms are added up by the kernel (numpy's x @ y of so
+    # few terms is the plain sum, checked), longer ones by ddot when the kernel has it
+    s.small_dot = _small_dot()
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
     xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)
