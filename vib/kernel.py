@@ -496,6 +496,7 @@ class _Plan:
         self.vrs: list[int] = []
         self.coef: list[float] = []
         self.max_width = 1
+        self.n_xops = 0
         loop_index = {id(lp): i for i, lp in enumerate(wired.loops)}
         self.components = components
         top = [*wired.schedule, *wired.late]
@@ -525,7 +526,6 @@ class _Plan:
         self.n_vec = vec_off
         self.n_jac = jac_off
         self.max_tear = max((len(lp.tear) for lp in wired.loops), default=1)
-        self.n_xops = len(self.ops)  # vk_prepare resolves every op j into xops[j]
 
     def _ints(self, slots: Any) -> int:
         off = len(self.idx)
@@ -551,7 +551,9 @@ class _Plan:
             set_off = self._exchange_vrs(op, op.set_vars, op.set_slots)
             get_off = self._exchange_vrs(op, op.get_vars, op.get_slots)
             self.max_width = max(self.max_width, len(op.set_slots), len(op.get_slots))
-            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots), 0]
+            self.n_xops += 1
+            return [_OP_EXCHANGE, op.component, set_off, len(op.set_slots), get_off, len(op.get_slots),
+                    self.n_xops - 1]
         if isinstance(op, Transfer):
             n = len(op.dst)
             dst = self._ints(op.dst)

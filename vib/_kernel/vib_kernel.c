@@ -65,11 +65,11 @@ enum { VK_FN_SET = 0, VK_FN_GET = 1, VK_FN_STEP = 2 };
 /* operation kinds (first word of an op) */
 enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3 };
 
-#define VK_OP_WIDTH 7   /* EXCHANGE: kind comp set_off n_set get_off n_get -
+#define VK_OP_WIDTH 7   /* EXCHANGE: kind comp set_off n_set get_off n_get xop
                            TRANSFER: kind n dst_off src_off ab_off - -
                            NODESUM:  kind dst src_off n coef_off - -
                            LOOP:     kind loop - - - - -
-                           op j is resolved into vk_system.xops[j] by vk_prepare */
+                           xop: the exchange's index in vk_system.xops (vk_prepare) */
 #define VK_LOOP_WIDTH 7 /* n tear_off body_first body_count update_op vec_off jac_off */
 #define VK_NODE_WIDTH 4 /* node_slot dst_off n_targets ab_off */
 
@@ -91,33 +91,11 @@ typedef struct vk_track {
     double time;        /* communication point t_k */
 } vk_track;
 
-/* how a resolved op runs (vk_xop.kind) */
-enum {
-    VK_X_EXCHANGE = 0, /* set/get of one component */
-    VK_X_TRANSFER = 1, /* a transfer of several values (transfer()) */
-    VK_X_NODESUM = 2,  /* a node sum through BLAS ddot (node_sum()) */
-    VK_X_LOOP = 3,     /* an algebraic loop */
-    VK_X_MOVE = 4,     /* a transfer of one value: *dst = a * *src + b */
-    VK_X_SUM = 5       /* a node sum the kernel adds up itself: *dst = 0.0 + coef[0]*values[..] + ... */
-};
-
-/* An op resolved once (vk_prepare), so that running it reads one record: for an exchange the
- * instance, its functions, the value references and where the values are (when the set (get)
- * slots are consecutive the FMU reads (writes) values[] in place; else set_src (get_dst) is
- * NULL and the values are copied through the scratch buffer); for a one-value transfer and a
- * short node sum the addresses of their values and their coefficients. */
+/* An exchange resolved once (vk_prepare): the instance, its functions, the value references
+ * and where the values are, so that the call reads one record. When the set (get) slots are
+ * consecutive the FMU reads (writes) values[] in place; else set_src (get_dst) is NULL and
+ * the values are copied through the scratch buffer. */
 typedef struct vk_xop {
-    int64_t kind;        /* VK_X_* */
-    const int64_t *op;   /* the op in vk_system.ops */
-    /* MOVE: *dst = a * *src + b; SUM: *dst = sum of coef[i] * values[src_slots[i]], i < n */
-    double *dst;
-    const double *src;
-    double a;
-    double b;
-    const double *coef;
-    const int64_t *src_slots;
-    int64_t n;
-    /* EXCHANGE */
     void *inst;
     vk_fn set_fn;
     vk_fn get_fn;
@@ -185,8 +163,7 @@ typedef struct vk_system {
     /* profile bindings */
     int64_t n_bind;
     const int64_t *bind_slots;
-    /* every op (schedule, late exchanges, loop bodies and updates) resolved by vk_prepare
-       into a caller buffer of n_xops * vk_sizeof_xop(), xops[j] for ops[j] */
+    /* exchanges resolved by vk_prepare into a caller buffer of n_xops * vk_sizeof_xop() */
     int64_t n_xops;
     vk_xop *xops;
     /* set when a value written at this point may be NaN or infinite (then checked exactly) */
@@ -214,8 +191,8 @@ typedef struct vk_system {
     const double *rec_a;
     const double *rec_b;
     /* numpy's x @ y of n <= small_dot terms is the plain sequential sum 0.0 + x0*y0 + ...
-       (checked against numpy by vib.kernel; OpenBLAS's ddot sums its tail of < 16 terms so):
-       then no BLAS call for such sums */
+       (checked against numpy by vib.kernel; OpenBLAS's ddot adds a tail of < 16 terms so):
+       node sums that short are added up here, without a BLAS call */
     int64_t small_dot;
 } vk_system;
 
@@ -300,6 +277,38 @@ static int64_t exchange(vk_system *s, const vk_xop *x, int64_t opi, int64_t k, d
     return VK_OK;
 }
 
+/* Resolve every exchange op into s->xops (once per run, after the arrays are in place). */
+VK_EXPORT void vk_prepare(vk_system *s) {
+    int64_t j, n = 0;
+    const int64_t total = s->n_sched + s->n_late;
+    int64_t count = total;
+    for (j = 0; j < s->n_loops; j++) {
+        const int64_t *d = s->loops + j * VK_LOOP_WIDTH;
+        if (d[2] + d[3] > count) count = d[2] + d[3];
+        if (d[4] + 1 > count) count = d[4] + 1;
+    }
+    for (j = 0; j < count && n < s->n_xops; j++) {
+        const int64_t *op = s->ops + j * VK_OP_WIDTH;
+        vk_xop *x;
+        if (op[0] != VK_OP_EXCHANGE) continue;
+        x = s->xops + op[6];
+        x->comp = op[1];
+        x->fmi2 = s->fmi[op[1]] == 2;
+        x->inst = s->inst[op[1]];
+        x->set_fn = s->set_fn[op[1]];
+        x->get_fn = s->get_fn[op[1]];
+        x->n_set = op[3];
+        x->n_get = op[5];
+        x->set_vr = s->vrs + op[2];
+        x->get_vr = s->vrs + op[4];
+        x->set_slots = s->idx + op[2];
+        x->get_slots = s->idx + op[4];
+        x->set_src = consecutive(x->set_slots, x->n_set) ? s->values + x->set_slots[0] : NULL;
+        x->get_dst = consecutive(x->get_slots, x->n_get) ? s->values + x->get_slots[0] : NULL;
+        n++;
+    }
+}
+
 /* values[dst] = a * values[src] + b, all right-hand sides first (numpy semantics) */
 static void transfer(vk_system *s, const int64_t *op, double *buf) {
     const int64_t n = op[1];
@@ -342,109 +351,44 @@ static void node_sum(vk_system *s, const int64_t *op, double *buf) {
     const double *coef = s->coef + op[4];
     int64_t i;
     double v;
+    if (s->ddot == NULL || n <= s->small_dot) {
+        /* dot()'s plain sum, reading the terms in place (no copy, no BLAS call) */
+        v = 0.0;
+        for (i = 0; i < n; i++) v += coef[i] * s->values[src[i]];
+        s->values[op[1]] = v;
+        s->maybe_nonfinite |= nonfinite(v);
+        return;
+    }
     for (i = 0; i < n; i++) buf[i] = s->values[src[i]];
     v = dot(s, n, coef, buf);
     s->values[op[1]] = v;
     s->maybe_nonfinite |= nonfinite(v);
 }
 
-/* Resolve every op into s->xops (once per run, after the arrays are in place): ops[j] into
- * xops[j], for the top-level ops and every loop's body and update. */
-VK_EXPORT void vk_prepare(vk_system *s) {
-    int64_t j;
-    const int64_t total = s->n_sched + s->n_late;
-    int64_t count = total;
-    for (j = 0; j < s->n_loops; j++) {
-        const int64_t *d = s->loops + j * VK_LOOP_WIDTH;
-        if (d[2] + d[3] > count) count = d[2] + d[3];
-        if (d[4] + 1 > count) count = d[4] + 1;
-    }
-    for (j = 0; j < count && j < s->n_xops; j++) {
-        const int64_t *op = s->ops + j * VK_OP_WIDTH;
-        vk_xop *x = s->xops + j;
-        memset(x, 0, sizeof *x);
-        x->op = op;
-        switch (op[0]) {
-            case VK_OP_EXCHANGE:
-                x->kind = VK_X_EXCHANGE;
-                x->comp = op[1];
-                x->fmi2 = s->fmi[op[1]] == 2;
-                x->inst = s->inst[op[1]];
-                x->set_fn = s->set_fn[op[1]];
-                x->get_fn = s->get_fn[op[1]];
-                x->n_set = op[3];
-                x->n_get = op[5];
-                x->set_vr = s->vrs + op[2];
-                x->get_vr = s->vrs + op[4];
-                x->set_slots = s->idx + op[2];
-                x->get_slots = s->idx + op[4];
-                x->set_src = consecutive(x->set_slots, x->n_set) ? s->values + x->set_slots[0] : NULL;
-                x->get_dst = consecutive(x->get_slots, x->n_get) ? s->values + x->get_slots[0] : NULL;
-                break;
-            case VK_OP_TRANSFER:
-                x->kind = op[1] == 1 ? VK_X_MOVE : VK_X_TRANSFER;
-                if (op[1] == 1) {
-                    x->dst = s->values + s->idx[op[2]];
-                    x->src = s->values + s->idx[op[3]];
-                    x->a = s->coef[op[4]];
-                    x->b = s->coef[op[4] + 1];
-                }
-                break;
-            case VK_OP_NODESUM:
-                /* dot()'s choice: the plain sum without BLAS, or at most small_dot terms */
-                x->kind = (s->ddot == NULL || op[3] <= s->small_dot) ? VK_X_SUM : VK_X_NODESUM;
-                x->dst = s->values + op[1];
-                x->src_slots = s->idx + op[2];
-                x->n = op[3];
-                x->coef = s->coef + op[4];
-                break;
-            default:
-                x->kind = VK_X_LOOP;
-                break;
-        }
-    }
-}
-
 static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
 
 static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, double *buf) {
-    const vk_xop *x = s->xops + first, *const end = s->xops + first + count;
-    double *const values = s->values;
-    int64_t bad = 0, rc, i;
-    for (; x < end; x++) {
-        switch (x->kind) {
-            case VK_X_EXCHANGE:
-                rc = exchange(s, x, x - s->xops, k, buf);
+    int64_t j;
+    for (j = first; j < first + count; j++) {
+        const int64_t *op = s->ops + j * VK_OP_WIDTH;
+        int64_t rc;
+        switch (op[0]) {
+            case VK_OP_EXCHANGE:
+                rc = exchange(s, s->xops + op[6], j, k, buf);
                 if (rc != VK_OK) return rc;
                 break;
-            case VK_X_MOVE: {
-                /* transfer() of one value */
-                const double v = x->a * *x->src + x->b;
-                *x->dst = v;
-                bad |= nonfinite(v);
+            case VK_OP_TRANSFER:
+                transfer(s, op, buf);
                 break;
-            }
-            case VK_X_SUM: {
-                /* node_sum() with dot()'s plain sum, reading the terms in place */
-                double v = 0.0;
-                for (i = 0; i < x->n; i++) v += x->coef[i] * values[x->src_slots[i]];
-                *x->dst = v;
-                bad |= nonfinite(v);
-                break;
-            }
-            case VK_X_TRANSFER:
-                transfer(s, x->op, buf);
-                break;
-            case VK_X_NODESUM:
-                node_sum(s, x->op, buf);
+            case VK_OP_NODESUM:
+                node_sum(s, op, buf);
                 break;
             default:
-                rc = solve_loop(s, x->op[1], x - s->xops, k);
+                rc = solve_loop(s, op[1], j, k);
                 if (rc != VK_OK) return rc;
                 break;
         }
     }
-    s->maybe_nonfinite |= bad;
     return VK_OK;
 }
 
@@ -456,7 +400,6 @@ typedef struct {
     const int64_t *tear;
     int64_t body_first, body_count;
     const int64_t *update; /* a TRANSFER op */
-    const vk_xop *up;      /* the same, resolved (VK_X_MOVE when one tear variable) */
     double *xs, *r, *jac;
     /* scratch */
     double *x, *rn, *dx, *tmp, *xp, *a, *buf;
@@ -468,20 +411,6 @@ static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double 
     const int64_t *src = s->idx + up[3];
     const double *a = s->coef + up[4], *b = a + up[1];
     int64_t i, rc;
-    if (L->up->kind == VK_X_MOVE) {
-        /* one tear variable: the update is one transfer */
-        s->values[L->tear[0]] = x[0];
-        s->maybe_nonfinite |= nonfinite(x[0]);
-        rc = run_ops(s, L->body_first, L->body_count, k, L->buf);
-        if (rc != VK_OK) return rc;
-        r[0] = (L->up->a * *L->up->src + L->up->b) - x[0];
-        if (!isfinite(r[0])) {
-            s->err.code = VK_NONFINITE;
-            s->err.step = k;
-            return VK_NONFINITE;
-        }
-        return VK_OK;
-    }
     for (i = 0; i < L->n; i++) {
         s->values[L->tear[i]] = x[i];
         s->maybe_nonfinite |= nonfinite(x[i]);
@@ -639,7 +568,6 @@ static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k) {
     L.body_first = d[2];
     L.body_count = d[3];
     L.update = s->ops + d[4] * VK_OP_WIDTH;
-    L.up = s->xops + d[4];
     L.xs = s->loop_x + d[5];
     L.r = s->loop_r + d[5];
     L.jac = s->loop_jac + d[6];
