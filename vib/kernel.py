@@ -327,29 +327,24 @@ def _self_check_bspline(fn: Any) -> bool:
 _SMALL_DOT_MAX = 15
 
 
-def _sequential_dot(x: FloatArray, y: FloatArray) -> float:
-    """``0.0 + x[0]*y[0] + x[1]*y[1] + ...`` left to right: the kernel's plain sum."""
-    total = 0.0
-    for a, b in zip(x.tolist(), y.tolist(), strict=True):
-        total += a * b
-    return total
-
-
 def small_dot_terms(reference: Callable[[FloatArray, FloatArray], float] | None = None,
-                    seed: int = 1357) -> int:
+                    seed: int = 1357, trials: int = 100) -> int:
     """The largest n <= :data:`_SMALL_DOT_MAX` such that numpy's ``x @ y`` (or
-    ``reference``) equals the plain left-to-right sum for every length 1..n on random vectors
-    whose terms span six orders of magnitude (so that any other order of additions rounds
-    differently somewhere); 0 if already one term differs. The kernel then sums node inputs
-    of at most that many terms itself, without a BLAS call (the same bits)."""
+    ``reference``) equals the plain left-to-right sum ``0.0 + x[0]*y[0] + x[1]*y[1] + ...``
+    for every length 1..n on ``trials`` random pairs whose terms span six orders of magnitude
+    (so that any other order of additions rounds differently somewhere); 0 if already one
+    term differs. The kernel then adds up node sums of at most that many terms itself,
+    without a BLAS call (the same bits)."""
     ref = reference if reference is not None else (lambda x, y: float(x @ y))
     rng = np.random.default_rng(seed)
     for n in range(1, _SMALL_DOT_MAX + 1):
-        for _ in range(200):
-            x = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
-            y = rng.normal(size=n) * 10.0 ** rng.integers(-3, 4, size=n)
-            if ref(x, y) != _sequential_dot(x, y):
-                return n - 1
+        xs = rng.normal(size=(trials, n)) * 10.0 ** rng.integers(-3, 4, size=(trials, n))
+        ys = rng.normal(size=(trials, n)) * 10.0 ** rng.integers(-3, 4, size=(trials, n))
+        plain = np.zeros(trials)
+        for j in range(n):  # column by column: each trial's sum, left to right
+            plain = plain + xs[:, j] * ys[:, j]
+        if any(ref(x, y) != p for x, y, p in zip(xs, ys, plain.tolist(), strict=True)):
+            return n - 1
     return _SMALL_DOT_MAX
 
 
