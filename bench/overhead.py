@@ -28,6 +28,7 @@ Usage::
     python bench/overhead.py --fmi 3 --n 3 10 --repeats 3
     python bench/overhead.py --smoke         # a few hundred points, for CI (no timing claims)
     python bench/overhead.py --profile native --n 10   # cProfile of one vib run
+    python bench/overhead.py --split --n 1 3 10 --repeats 3  # vib-native: kernel, profile, rest
 """
 
 from __future__ import annotations
@@ -258,6 +259,56 @@ def measure(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Pa
                abs(check_native - check_c) / abs(check_c))
 
 
+def split(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Path) -> str:
+    """Where vib-native's time goes: the kernel's ``vk_run`` calls, the profile's evaluation
+    (``vib.stepping.profile_inputs`` as the native engine calls it) and the rest of
+    ``simulate_wired``, each as the difference of two run lengths (minimum of the repeats),
+    with every point recorded and with only the last one."""
+    import dataclasses
+
+    import vib.kernel as vk
+
+    spent = {"run": 0.0, "profile": 0.0}
+    kernel = vk.load_kernel()
+
+    def timed(key: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def call(*a: Any, **kw: Any) -> Any:
+            t0 = time.thread_time()
+            try:
+                return fn(*a, **kw)
+            finally:
+                spent[key] += time.thread_time() - t0
+        return call
+
+    wired, profile = wired_system(kind, n, fmi, folder)
+    n_long = max(int(budget / n), 200)
+    n_short = max(n_long // 5, 1)
+    names = vars(vk)  # the module's globals, which _run looks the two functions up in
+    saved = names["load_kernel"], names["profile_inputs"]
+    patched = dataclasses.replace(kernel, run=timed("run", kernel.run))
+    names["load_kernel"] = lambda out_dir=None: patched
+    names["profile_inputs"] = timed("profile", saved[1])
+    parts = []
+    try:
+        for decimation in (None, n_long):
+            rows: dict[int, list[tuple[float, float, float]]] = {n_short: [], n_long: []}
+            for _ in range(repeats):
+                for points in (n_short, n_long):
+                    spent.update(run=0.0, profile=0.0)
+                    t0 = time.thread_time()
+                    simulate_wired(wired, profile, grid_of(points), engine="native", decimation=decimation)
+                    rows[points].append((time.thread_time() - t0, spent["run"], spent["profile"]))
+            per = (n_long - n_short) * n / 1e9
+            total, run, prof = (
+                (min(r[i] for r in rows[n_long]) - min(r[i] for r in rows[n_short])) / per for i in range(3))
+            what = "every point recorded" if decimation is None else "the last point recorded"
+            parts.append(f"{what}: total {total:.1f}, vk_run {run:.1f}, profile {prof:.1f}, "
+                         f"rest {total - run - prof:.1f}")
+    finally:
+        names["load_kernel"], names["profile_inputs"] = saved
+    return f"{kind} N={n} (ns per FMU step) " + "; ".join(parts)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the benchmark and print a table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -270,6 +321,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--kinds", nargs="+", choices=tuple(MANIFESTS), default=list(MANIFESTS))
     ap.add_argument("--smoke", action="store_true", help="tiny sizes, one repeat (CI)")
     ap.add_argument("--profile", choices=("python", "native"), help="cProfile one vib run instead")
+    ap.add_argument("--split", action="store_true",
+                    help="split vib-native's time (kernel, profile, rest) instead of the table")
     args = ap.parse_args(argv)
     if args.smoke:
         args.n, args.repeats, args.budget = [1, 3], 1, 3000.0
@@ -283,6 +336,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 prof.runcall(simulate_wired, wired, profile, grid, engine=args.profile)
                 print(f"--- cProfile: {kind} N={args.n[0]} engine={args.profile}, {grid.n_steps} points")
                 pstats.Stats(prof).sort_stats("tottime").print_stats(12)
+            return 0
+        if args.split:
+            for kind in args.kinds:
+                for n in args.n:
+                    if kind == "loop" and n < 2:
+                        continue
+                    print(split(kind, n, args.fmi, args.repeats, args.budget, folder), flush=True)
             return 0
         driver = build_driver(folder)
         stat: Stat = min if args.stat == "min" else statistics.median
