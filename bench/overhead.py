@@ -283,6 +283,7 @@ def split(kind: str, n: int, fmi: int, repeats: int, budget: float, folder: Path
     wired, profile = wired_system(kind, n, fmi, folder)
     n_long = max(int(budget / n), 200)
     n_short = max(n_long // 5, 1)
+    simulate_wired(wired, profile, grid_of(200), engine="native")  # warm-up: first load, first calls
     names = vars(vk)  # the module's globals, which _run looks the two functions up in
     saved = names["load_kernel"], names["profile_inputs"]
     patched = dataclasses.replace(kernel, run=timed("run", kernel.run))
