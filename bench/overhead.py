@@ -9,7 +9,7 @@ Two systems of cheap reference FMUs, N = 1, 3, 10, 30 instances:
   solved by Newton at every point; the loads' demands follow the profile so that every point
   iterates).
 
-For each, the time per FMU step (wall time / (points x N)) of ``vib`` with
+For each, the time per FMU step (CPU time / (points x N)) of ``vib`` with
 ``engine="python"`` and ``engine="native"``, and of ``bench/c_driver.c``, a plain C driver
 compiled here that dlopens the same FMU binaries and makes the same FMI calls in the same
 order (for the loop: the same Newton rules) and does the rest of vib's work per point: it
@@ -20,7 +20,9 @@ than vib; shown for comparison with earlier figures). vib is timed as the differ
 lengths, so that loading, instantiation and initialisation cancel; the C driver times its
 stepping loop. Times are CPU time of the stepping thread (``time.thread_time``,
 ``CLOCK_THREAD_CPUTIME_ID``): the machine is shared, and wall time would count whatever else
-runs. All figures come from one process run; each is the median of the repeats.
+runs. All figures come from one process run; in every repeat the native run and the C runs
+alternate (the load changes over minutes), and each figure is the minimum over the repeats
+(``--stat median``: the median), of each run length for vib: interference only adds time.
 
 Usage::
 
