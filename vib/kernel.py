@@ -91,7 +91,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 10
+_ABI_VERSION = 11
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 4
@@ -135,6 +135,7 @@ class _System(ctypes.Structure):
         ("err", _Error),
         ("track", _p),
         ("rec_a", _p), ("rec_b", _p),
+        ("small_dot", _i64),
     ]
 
 
@@ -363,6 +364,37 @@ def _self_check_bspline(fn: Any) -> bool:
                     if want[:, nus].tobytes() != got[:, nus].tobytes():
                         return False
     return True
+
+
+#: Longest sums the kernel may add up itself instead of calling ``ddot``: OpenBLAS's x86-64
+#: ddot kernels handle blocks of 16 terms and add a shorter tail one term at a time.
+_SMALL_DOT_MAX = 15
+
+
+def small_dot_terms(reference: Callable[[FloatArray, FloatArray], float] | None = None,
+                    seed: int = 1357, trials: int = 100) -> int:
+    """The largest n <= :data:`_SMALL_DOT_MAX` such that numpy's ``x @ y`` (or
+    ``reference``) equals the plain left-to-right sum ``0.0 + x[0]*y[0] + x[1]*y[1] + ...``
+    for every length 1..n on ``trials`` random pairs whose terms span six orders of magnitude
+    (so that any other order of additions rounds differently somewhere); 0 if already one
+    term differs. The kernel then adds up node sums of at most that many terms itself,
+    without a BLAS call (the same bits)."""
+    ref = reference if reference is not None else (lambda x, y: float(x @ y))
+    rng = np.random.default_rng(seed)
+    for n in range(1, _SMALL_DOT_MAX + 1):
+        xs = rng.normal(size=(trials, n)) * 10.0 ** rng.integers(-3, 4, size=(trials, n))
+        ys = rng.normal(size=(trials, n)) * 10.0 ** rng.integers(-3, 4, size=(trials, n))
+        plain = np.zeros(trials)
+        for j in range(n):  # column by column: each trial's sum, left to right
+            plain = plain + xs[:, j] * ys[:, j]
+        if any(ref(x, y) != p for x, y, p in zip(xs, ys, plain.tolist(), strict=True)):
+            return n - 1
+    return _SMALL_DOT_MAX
+
+
+@functools.lru_cache(maxsize=1)
+def _small_dot() -> int:
+    return small_dot_terms()
 
 
 _capsule_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
@@ -758,6 +790,10 @@ def _run(
     blas = kernel.blas_for(wired)
     s.ddot, s.dgemv, s.dgesv = blas.ddot, blas.dgemv, blas.dgesv
     s.scalar_fast = int(blas.scalar_fast)
+    # node sums of at most this many terms are added up by the kernel (numpy's x @ y of so
+    # few terms is the plain sum, checked once per process), longer ones by ddot when the
+    # kernel has it; a system without node sums or loops has none (no check)
+    s.small_dot = _small_dot() if _uses_blas(wired) else 0
     s.n_bind = len(bindings)
     s.bind_slots = _ptr(bind_slots)
     xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)

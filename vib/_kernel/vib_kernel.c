@@ -41,7 +41,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 10
+#define VK_ABI_VERSION 11
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -193,6 +193,10 @@ typedef struct vk_system {
        (the SI conversion of vib.stepping.build_result, the same two roundings) */
     const double *rec_a;
     const double *rec_b;
+    /* numpy's x @ y of n <= small_dot terms is the plain sequential sum 0.0 + x0*y0 + ...
+       (checked against numpy by vib.kernel; OpenBLAS's ddot adds a tail of < 16 terms so):
+       node sums that short are added up here, without a BLAS call */
+    int64_t small_dot;
 } vk_system;
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
@@ -336,7 +340,7 @@ static double dot(const vk_system *s, int64_t n, const double *x, const double *
     int64_t i;
     if (n <= 0) return 0.0;
     if (n == 1 && s->scalar_fast) return sum + x[0] * y[0];
-    if (s->ddot != NULL) {
+    if (s->ddot != NULL && n > s->small_dot) {
         int nn = (int)n, one = 1;
         return sum + ((vk_ddot_t *)s->ddot)(&nn, (double *)x, &one, (double *)y, &one);
     }
@@ -347,10 +351,19 @@ static double dot(const vk_system *s, int64_t n, const double *x, const double *
 static void node_sum(vk_system *s, const int64_t *op, double *buf) {
     const int64_t n = op[3];
     const int64_t *src = s->idx + op[2];
+    const double *coef = s->coef + op[4];
     int64_t i;
     double v;
+    if (s->ddot == NULL || n <= s->small_dot) {
+        /* dot()'s plain sum, reading the terms in place (no copy, no BLAS call) */
+        v = 0.0;
+        for (i = 0; i < n; i++) v += coef[i] * s->values[src[i]];
+        s->values[op[1]] = v;
+        s->maybe_nonfinite |= nonfinite(v);
+        return;
+    }
     for (i = 0; i < n; i++) buf[i] = s->values[src[i]];
-    v = dot(s, n, s->coef + op[4], buf);
+    v = dot(s, n, coef, buf);
     s->values[op[1]] = v;
     s->maybe_nonfinite |= nonfinite(v);
 }
