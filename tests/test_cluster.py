@@ -86,7 +86,8 @@ def _start_cluster(extra: dict[str, str] | None = None) -> Iterator[Cluster]:
     c = Cluster(sched_dir / "scheduler.json", "", home)
     try:
         c.scheduler = _spawn([str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
-                              "--no-dashboard", "--scheduler-file", str(c.scheduler_file)], sched_dir)
+                              "--no-dashboard", "--dashboard-address", ":0",  # its HTTP server: not on 8787
+                              "--scheduler-file", str(c.scheduler_file)], sched_dir)
         deadline = time.monotonic() + START_TIMEOUT
         while not c.scheduler_file.is_file():
             assert c.scheduler.poll() is None, (sched_dir / "log.txt").read_text()
@@ -525,7 +526,7 @@ options:
   walltime: "01:30:00"
   queue: short
   job_script_prologue: ["source /opt/venvs/vib/bin/activate"]
-  scheduler_options: {host: 127.0.0.1, dashboard_address: null}
+  scheduler_options: {host: 127.0.0.1, dashboard_address: ":0"}  # not 8787: may be taken
 """
 
 

@@ -277,7 +277,9 @@ def build_cluster(config: ClusterConfig) -> Any:
         raise StudyError(msg) from e
     options = dict(config.options)
     if config.kind == "local":
-        options = {"n_workers": 0, "threads_per_worker": 1, "processes": True, "dashboard_address": None, **options}
+        # the scheduler's HTTP server on a free port: the default (8787) warns when another
+        # Dask dashboard on the machine holds it (None does not turn the server off)
+        options = {"n_workers": 0, "threads_per_worker": 1, "processes": True, "dashboard_address": ":0", **options}
     try:
         return getattr(module, cls_name)(**options)
     except (TypeError, ValueError, KeyError) as e:
