@@ -194,7 +194,8 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
 
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
-    no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd")``,
+    no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd",
+    use_dictionary=False)``,
     for number columns of every kind the run folders hold, schema metadata, many row pages
     and an empty table; and the fallback (the writer class not there) writes the same."""
     import numpy as np
@@ -217,7 +218,7 @@ def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
 
     def public(table: pa.Table) -> bytes:
         sink = pa.BufferOutputStream()
-        pq.write_table(table, sink, compression="zstd")
+        pq.write_table(table, sink, compression="zstd", use_dictionary=False)
         return bytes(sink.getvalue().to_pybytes())
 
     for table in tables:
