@@ -131,6 +131,9 @@ CASES = [
     Case("duplicate-component", ManifestError,
          r"^R/m\.yaml:7: duplicate key 'gen' in components \(first at line 6\)$",
          edits=(("  galley: {fmu: ElectricLoad", "  gen: {fmu: ElectricLoad"),)),
+    Case("list-key", ManifestError,
+         r"^R/m\.yaml:7: invalid YAML: a key in components is a list; keys are names or numbers$",
+         edits=(("  galley: {fmu: ElectricLoad", "  [galley, x]: {fmu: ElectricLoad"),)),
     Case("python-tag", ManifestError, r"^R/m\.yaml:1: invalid YAML: could not determine a constructor "
          r"for the tag 'tag:yaml\.org,2002:python/object/apply:os\.system'$",
          edits=(("name: bus_test", "name: !!python/object/apply:os.system [echo]"),)),

@@ -521,9 +521,13 @@ def _duplicates(node: yaml.MappingNode, path: tuple[Any, ...], file: str, first_
     seen: dict[tuple[str, str], int] = {}
     problems = []
     for key, _value in node.value:
-        if not isinstance(key, yaml.ScalarNode):
-            continue
         line = key.start_mark.line + first_line
+        if not isinstance(key, yaml.ScalarNode):  # '[a, b]: c' or '? {a: 1}': no name to look up
+            kind = "a list" if isinstance(key, yaml.SequenceNode) else "a mapping"
+            where = f" in {_dotted(path)}" if path else ""
+            problems.append(Problem(f"invalid YAML: a key{where} is {kind}; keys are names or numbers",
+                                    path=file, line=line))
+            continue
         ident = (key.tag, key.value)
         if ident in seen:
             where = f" in {_dotted(path)}" if path else ""
