@@ -726,7 +726,9 @@ def _scatter(client: Any, blobs: Mapping[str, bytes], attempts: int = 5) -> dict
     for attempt in range(attempts):
         try:
             return dict(client.scatter(dict(blobs), broadcast=True, hash=False))
-        except (OSError, TimeoutError) as e:  # CommClosedError is an OSError: a worker left
+        # CommClosedError is an OSError: a worker left; a KeyError (its address) when it left
+        # during the broadcast (dask/distributed#3149: scatter is not resilient to a node's death)
+        except (OSError, TimeoutError, KeyError) as e:
             _log.warning("scattering the inputs failed (%s: %s); trying again", type(e).__name__, e)
             last = e
             _time.sleep(1.0 + attempt)
