@@ -42,11 +42,11 @@ from __future__ import annotations
 
 import difflib
 import threading
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -87,6 +87,8 @@ __all__ = [
 Treatment = Literal["interpolate", "smooth", "hold", "linear"]
 Extrapolation = Literal["error", "hold"]
 FloatArray = npt.NDArray[np.float64]
+
+_T = TypeVar("_T")
 
 # Evaluation times this close to the profile ends (relative to its duration) are inside.
 _END_RTOL = 1e-9
@@ -435,8 +437,8 @@ def _assemble(
     }
     fits = _Fits(pending, times)
     if lazy:
-        channels: Mapping[str, Channel] = _Channels(fits)
-        curves: Mapping[str, Curve] = _Curves(fits)
+        channels: Mapping[str, Channel] = _Fitted(fits, lambda fit: fit[0])
+        curves: Mapping[str, Curve] = _Fitted(fits, lambda fit: fit[1])
     else:
         done = {name: fits.fit(name) for name in pending}
         channels = MappingProxyType({name: chan for name, (chan, _) in done.items()})
@@ -684,41 +686,18 @@ class _Fits:
         return done
 
 
-class _Channels(Mapping[str, Channel]):
-    """``Profile.channels`` of a lazily fitted profile: names without fitting, a channel fitted
-    when it is looked up."""
+class _Fitted(Mapping[str, _T]):
+    """``Profile.channels`` or the curves of a lazily fitted profile: names without fitting,
+    a channel fitted when it is looked up (``pick`` takes its channel or its curve)."""
 
-    def __init__(self, fits: _Fits) -> None:
+    def __init__(self, fits: _Fits, pick: Callable[[tuple[Channel, Curve]], _T]) -> None:
         self._fits = fits
+        self._pick = pick
 
-    def __getitem__(self, name: str) -> Channel:
+    def __getitem__(self, name: str) -> _T:
         if name not in self._fits.names:
             raise KeyError(name)
-        return self._fits.fit(name)[0]
-
-    def get(self, name: str, default: Any = None) -> Any:  # a fit's own KeyError is not "unknown"
-        return self[name] if name in self._fits.names else default
-
-    def __contains__(self, name: object) -> bool:
-        return name in self._fits.names
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._fits.names)
-
-    def __len__(self) -> int:
-        return len(self._fits.names)
-
-
-class _Curves(Mapping[str, Curve]):
-    """The curves of a lazily fitted profile, each fitted when it is looked up."""
-
-    def __init__(self, fits: _Fits) -> None:
-        self._fits = fits
-
-    def __getitem__(self, name: str) -> Curve:
-        if name not in self._fits.names:
-            raise KeyError(name)
-        return self._fits.fit(name)[1]
+        return self._pick(self._fits.fit(name))
 
     def get(self, name: str, default: Any = None) -> Any:  # a fit's own KeyError is not "unknown"
         return self[name] if name in self._fits.names else default
