@@ -200,7 +200,6 @@ class Kernel:
     prepare: Any = None  # ctypes function vk_prepare
     sizeof_xop: int = 0
     vk_bspline: Any = None  # ctypes function vk_bspline, unchecked (see bspline)
-    hold: Any = None  # ctypes function vk_hold
     inputs: Any = None  # ctypes function vk_profile_inputs (with bspline: its self-check covers it)
 
     @property
@@ -489,9 +488,6 @@ def _load(out_dir: Path) -> Kernel:
     bspline = lib.vk_bspline
     bspline.argtypes = [_p, _i64, _p, _i64, _p, _i64, _p, _i64, _f64, _f64, _p, _p, _i64]
     bspline.restype = None
-    hold = lib.vk_hold
-    hold.argtypes = [_p, _p, _i64, _p, _i64, _p, _i64]
-    hold.restype = None
     inputs = None
     if hasattr(lib, "vk_profile_inputs"):
         lib.vk_sizeof_inputs.restype = _i64
@@ -499,7 +495,7 @@ def _load(out_dir: Path) -> Kernel:
             inputs = lib.vk_profile_inputs
             inputs.argtypes = [ctypes.POINTER(_InputsStruct), _p, _i64, _p, _p, _p, _p]
             inputs.restype = None
-    return Kernel(library, origin, run, prepare, int(lib.vk_sizeof_xop()), bspline, hold, inputs)
+    return Kernel(library, origin, run, prepare, int(lib.vk_sizeof_xop()), bspline, inputs)
 
 
 def load_kernel(out_dir: Path | None = None) -> Kernel:

@@ -881,41 +881,6 @@ VK_EXPORT void vk_bspline(const double *t, int64_t len_t, const double *c, int64
 }
 
 /*
- * Profile channels treated `hold`: out[i * stride] = values[j], j the last sample with
- * times[j] <= x[i] (0 before the first), i.e. numpy's
- * values[clip(searchsorted(times, x, side="right") - 1, 0, n_samples - 1)]; a NaN x sorts
- * after every sample, as in numpy. No arithmetic: the bits are the samples'.
- */
-VK_EXPORT void vk_hold(const double *times, const double *values, int64_t n_samples,
-                       const double *x, int64_t n, double *out, int64_t stride) {
-    int64_t i;
-    if (n_samples < 1) {
-        return;
-    }
-    for (i = 0; i < n; i++) {
-        const double xv = x[i];
-        int64_t lo = 0, hi = n_samples; /* first index with times[index] > xv, in [lo, hi] */
-        if (xv != xv) {
-            lo = n_samples;
-        } else {
-            while (lo < hi) {
-                const int64_t mid = lo + (hi - lo) / 2;
-                if (times[mid] <= xv) {
-                    lo = mid + 1;
-                } else {
-                    hi = mid;
-                }
-            }
-        }
-        lo -= 1;
-        if (lo < 0) {
-            lo = 0;
-        }
-        out[i * stride] = values[lo];
-    }
-}
-
-/*
  * A chunk of profile inputs in one call: vib.stepping.profile_inputs, the same bits.
  *
  * out is n x width (row-major), one column per profile binding. Before the call the caller
@@ -927,7 +892,9 @@ VK_EXPORT void vk_hold(const double *times, const double *values, int64_t n_samp
  *     derivative (basis_at, as vk_bspline does) and each member channel only sums its
  *     coefficients against them (spline_sum): the operations of vk_bspline / scipy for every
  *     member, done once instead of once per member;
- *   - the held channels (the sample at or before the time, as vk_hold);
+ *   - the held channels: the last sample j with times[j] <= x (0 before the first; a NaN x
+ *     sorts after every sample), i.e. numpy's values[clip(searchsorted(times, x,
+ *     side="right") - 1, 0, n - 1)]: no arithmetic, the bits are the samples';
  * then scales every column as profile_inputs does: out[:, j] = raw[:, src[j]] * a[j] + b[j]
  * (src[j] <= j: a binding whose (channel, derivative) an earlier one has evaluated takes
  * that one's raw value; two roundings, as numpy's out *= a; out += b). Row blocks of
