@@ -577,11 +577,9 @@ class FMUComponent:
     # -- set-up ---------------------------------------------------------------------
 
     def _open(self) -> None:
-        from fmpy.model_description import read_model_description
-
         info = self.info
         self._tmp = shared_extraction(info, safe_extract)
-        md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
+        md = extracted_description(self._tmp)
         self._md = md
         try:
             if info.major == 2:
@@ -606,7 +604,7 @@ class FMUComponent:
             fmi2CallbackLoggerTYPE,
         )
 
-        fmu = FMU2Slave(
+        fmu = fmpy_class(FMU2Slave)(
             guid=md.guid,
             unzipDirectory=str(self._tmp),
             modelIdentifier=md.coSimulation.modelIdentifier,
@@ -636,7 +634,7 @@ class FMUComponent:
     def _open_fmi3(self, md: Any) -> None:
         from fmpy.fmi3 import FMU3Slave
 
-        fmu = FMU3Slave(
+        fmu = fmpy_class(FMU3Slave)(
             guid=md.instantiationToken,
             unzipDirectory=str(self._tmp),
             modelIdentifier=md.coSimulation.modelIdentifier,
@@ -822,6 +820,9 @@ def free_fmu(name: str, fmu: Any, *, instantiated: bool, initialized: bool) -> N
 # loaded copy of the binary (dlopen of the same path), as FMI intends for an FMU that can be
 # instantiated more than once; 30 instances of one FMU no longer load 30 libraries.
 _SHARED: dict[str, tuple[Path, int]] = {}
+# extraction folder -> its modelDescription.xml as fmpy reads it (read once per extraction,
+# not once per instance; fmpy's objects are only read by vib and fmpy's instantiation)
+_DESCRIPTIONS: dict[Path, Any] = {}
 
 
 def shared_extraction(info: ModelInfo, extract: Any) -> Path:
@@ -840,10 +841,22 @@ def shared_extraction(info: ModelInfo, extract: Any) -> Path:
     except BaseException:
         shutil.rmtree(path, ignore_errors=True)
         raise
+    _DESCRIPTIONS[path] = md
     if getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False):
         return path  # private copy: a second instance gets its own library file
     _SHARED[key] = (path, 1)
     return path
+
+
+def extracted_description(path: Path) -> Any:
+    """fmpy's model description of an extraction made by :func:`shared_extraction` (read
+    when it was extracted; read again only for a folder it did not make)."""
+    md = _DESCRIPTIONS.get(path)
+    if md is None:
+        from fmpy.model_description import read_model_description
+
+        md = read_model_description(str(path / "modelDescription.xml"), validate=False)
+    return md
 
 
 def release_extraction(path: Path) -> None:
@@ -854,7 +867,60 @@ def release_extraction(path: Path) -> None:
                 return
             del _SHARED[key]
             break
+    _DESCRIPTIONS.pop(path, None)
     shutil.rmtree(path, ignore_errors=True)
+
+
+# fmpy binds its FMI functions per FMU object (``_FMU._loadFunctions``): for every ``fmi2*``
+# / ``fmi3*`` method of the class it takes ``inspect.signature`` and sets the C function's
+# ``argtypes`` / ``restype`` / ``argnames`` from the annotations - about 3 ms for each
+# instance, the same table every time. vib's instances use subclasses (:func:`fmpy_class`)
+# that let fmpy bind the first object of each class and then apply the table it produced to
+# every later object's own library (one ``dlsym`` and three attributes per function).
+_BINDINGS: dict[type, tuple[tuple[str, str, Any, Any, Any], ...]] = {}
+_FAST_CLASSES: dict[type, type] = {}
+
+
+def fmpy_class(base: type) -> type:
+    """A subclass of the fmpy FMU class ``base`` (``FMU2Slave``, ``FMU3Slave``,
+    ``FMU2Model``, ``FMU3Model``) that binds the FMI functions from the table fmpy made for
+    the first instance of the class (same symbols in the same order, same ``argtypes``,
+    ``restype`` and ``argnames``); it behaves as ``base`` in every other respect, and as
+    ``base`` entirely when fmpy binds its functions in another way (older fmpy).
+
+    Keeps the class name: fmpy chooses the ``fmi2`` / ``fmi3`` prefix from it.
+    """
+    cls = _FAST_CLASSES.get(base)
+    if cls is not None:
+        return cls
+    own = getattr(base, "_loadFunctions", None)
+
+    def _loadFunctions(self: Any) -> None:
+        functions = getattr(self, "_functions", None)
+        table = _BINDINGS.get(base)
+        if table is None or not isinstance(functions, dict) or functions:
+            assert own is not None
+            own(self)
+            if table is None and isinstance(functions, dict) and functions:
+                _BINDINGS[base] = tuple(
+                    (name, f.__name__, getattr(f, "argnames", None), f.argtypes, f.restype)
+                    for name, f in functions.items()
+                )
+            return
+        dll = self.dll
+        for name, symbol, argnames, argtypes, restype in table:
+            f = getattr(dll, symbol)  # a missing symbol raises here, as in fmpy's loop
+            f.argnames = argnames
+            f.argtypes = argtypes
+            f.restype = restype
+            functions[name] = f
+
+    namespace: dict[str, Any] = {"__module__": __name__, "__doc__": base.__doc__}
+    if own is not None:
+        namespace["_loadFunctions"] = _loadFunctions
+    cls = type(base.__name__, (base,), namespace)
+    _FAST_CLASSES[base] = cls
+    return cls
 
 
 class _FMUPort:

@@ -59,8 +59,10 @@ from vib.fmu import (
     FMI2_LOGS,
     LogBook,
     ModelInfo,
+    extracted_description,
     fmi2_logger,
     fmi3_access_name,
+    fmpy_class,
     free_fmu,
     release_extraction,
     shared_extraction,
@@ -426,11 +428,9 @@ class ModelExchangeComponent:
     # -- set-up ---------------------------------------------------------------------
 
     def _open(self) -> None:
-        from fmpy.model_description import read_model_description
-
         info = self.info
         self._tmp = shared_extraction(info, safe_extract)
-        md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
+        md = extracted_description(self._tmp)
         self._md = md
         self._nx = int(md.numberOfContinuousStates or len(md.derivatives))
         self._nz = int(md.numberOfEventIndicators or len(getattr(md, "eventIndicators", []) or []))
@@ -465,7 +465,7 @@ class ModelExchangeComponent:
             fmi2CallbackLoggerTYPE,
         )
 
-        fmu = FMU2Model(guid=md.guid, unzipDirectory=str(self._tmp),
+        fmu = fmpy_class(FMU2Model)(guid=md.guid, unzipDirectory=str(self._tmp),
                         modelIdentifier=md.modelExchange.modelIdentifier, instanceName=self.name)
         callbacks = fmi2CallbackFunctions()
         callbacks.logger = fmi2CallbackLoggerTYPE(fmi2_logger)
@@ -497,7 +497,7 @@ class ModelExchangeComponent:
     def _open_fmi3(self, md: Any) -> None:
         from fmpy.fmi3 import FMU3Model
 
-        fmu = FMU3Model(guid=md.instantiationToken, unzipDirectory=str(self._tmp),
+        fmu = fmpy_class(FMU3Model)(guid=md.instantiationToken, unzipDirectory=str(self._tmp),
                         modelIdentifier=md.modelExchange.modelIdentifier, instanceName=self.name)
         name = self.name
         book = self._book
