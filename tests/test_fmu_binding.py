@@ -1,0 +1,127 @@
+"""fmpy's FMI function bindings, made once per fmpy class and reused (``vib.fmu.fmpy_class``).
+
+fmpy binds every ``fmi2*`` / ``fmi3*`` function of an FMU object from the annotations of its
+class (``_FMU._loadFunctions``: symbol, ``argtypes``, ``restype``, ``argnames``). vib's
+subclasses apply the table fmpy made for the first object of a class to the library of every
+later one. These tests compare the result with fmpy's own binding, function by function, for
+the four classes vib instantiates (co-simulation and model exchange, FMI 2 and 3), and the
+failure on a library that lacks a function with fmpy's.
+"""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import fmpy
+import pytest
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi3 import FMU3Model, FMU3Slave
+from me_fmus import MEFMUs
+
+import vib.fmu
+from vib.fmu import (
+    extracted_description,
+    fmpy_class,
+    read_model_info,
+    release_extraction,
+    safe_extract,
+    shared_extraction,
+)
+from vib.fmu_build import find_compiler
+
+CLASSES = {("cs", 2): FMU2Slave, ("cs", 3): FMU3Slave, ("me", 2): FMU2Model, ("me", 3): FMU3Model}
+
+
+@pytest.fixture(scope="module")
+def me_fmus(tmp_path_factory: pytest.TempPathFactory) -> MEFMUs:
+    return MEFMUs(tmp_path_factory.mktemp("me_fmus_binding"))
+
+
+def _fmu(interface: str, fmi: int, built_fmus: Any, me_fmus: MEFMUs) -> Path:
+    return built_fmus["Gearbox", fmi] if interface == "cs" else me_fmus("Lag", fmi)
+
+
+def _binding(obj: Any) -> list[tuple[Any, ...]]:
+    """What fmpy's _loadFunctions leaves on an object: per function, in its order."""
+    return [(name, f.__name__, f.argnames, f.argtypes, f.restype) for name, f in obj._functions.items()]
+
+
+@pytest.fixture
+def extracted(request: pytest.FixtureRequest) -> Iterator[Any]:
+    folders: list[Path] = []
+
+    def extract(path: Path) -> tuple[Path, Any]:
+        folder = shared_extraction(read_model_info(path), safe_extract)
+        folders.append(folder)
+        return folder, extracted_description(folder)
+
+    yield extract
+    for folder in folders:
+        release_extraction(folder)
+
+
+def _kwargs(folder: Path, md: Any, interface: str, fmi: int, name: str) -> dict[str, Any]:
+    element = md.coSimulation if interface == "cs" else md.modelExchange
+    return {"guid": md.guid if fmi == 2 else md.instantiationToken, "unzipDirectory": str(folder),
+            "modelIdentifier": element.modelIdentifier, "instanceName": name}
+
+
+@pytest.mark.parametrize(("interface", "fmi"), list(CLASSES), ids=[f"{i}-fmi{v}" for i, v in CLASSES])
+def test_bindings_are_fmpys_own(interface: str, fmi: int, built_fmus: Any, me_fmus: MEFMUs,
+                                extracted: Any) -> None:
+    base = CLASSES[interface, fmi]
+    folder, md = extracted(_fmu(interface, fmi, built_fmus, me_fmus))
+    theirs = base(**_kwargs(folder, md, interface, fmi, "fmpy"))
+    first = fmpy_class(base)(**_kwargs(folder, md, interface, fmi, "first"))
+    second = fmpy_class(base)(**_kwargs(folder, md, interface, fmi, "second"))
+    try:
+        assert fmpy_class(base) is type(first)
+        assert isinstance(first, base)
+        assert type(first).__name__ == base.__name__  # fmpy picks the fmi2/fmi3 prefix by name
+        assert base in vib.fmu._BINDINGS  # so `second` was bound from the table
+        want = _binding(theirs)
+        assert len(want) > 20
+        assert _binding(first) == want
+        assert _binding(second) == want
+        for name, f in second._functions.items():
+            # the object's own library: what vib takes as fmu.dll.<name> is the bound function
+            assert getattr(second.dll, f.__name__) is f
+            assert f is not first._functions[name]
+    finally:
+        for obj in (theirs, first, second):
+            obj.freeLibrary()
+
+
+def _library_without(folder: Path, fmi: int, symbols: list[str], missing: set[str]) -> Path:
+    """An extracted FMU's binary (where fmpy looks for it) that exports every name of
+    ``symbols`` but the ``missing`` ones (no bodies worth calling: the test only binds them)."""
+    source = folder / "partial.c"
+    source.write_text("".join(f"void {s}(void) {{}}\n" for s in symbols if s not in missing))
+    library = folder / "binaries" / (fmpy.platform if fmi == 2 else fmpy.platform_tuple) / "partial.so"
+    library.parent.mkdir(parents=True)
+    subprocess.run([*find_compiler("partial"), "-shared", "-fPIC", "-o", str(library), str(source)],
+                   check=True, capture_output=True)
+    return library
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_missing_function_fails_as_in_fmpy(fmi: int, built_fmus: Any, me_fmus: MEFMUs, extracted: Any,
+                                             tmp_path: Path) -> None:
+    base = CLASSES["cs", fmi]
+    folder, md = extracted(_fmu("cs", fmi, built_fmus, me_fmus))
+    fmpy_class(base)(**_kwargs(folder, md, "cs", fmi, "table")).freeLibrary()  # the table exists
+    symbols = [entry[1] for entry in vib.fmu._BINDINGS[base]]
+    # two functions in the middle of fmpy's order: the first ones bind, then the first missing
+    # one fails (the same one in both: the table keeps fmpy's order)
+    first, later = symbols[len(symbols) // 3], symbols[2 * len(symbols) // 3]
+    _library_without(tmp_path, fmi, symbols, {first, later})
+    kwargs = {"guid": "x", "modelIdentifier": "partial", "unzipDirectory": str(tmp_path)}
+    with pytest.raises(AttributeError) as theirs:
+        base(**kwargs)
+    with pytest.raises(AttributeError) as ours:
+        fmpy_class(base)(**kwargs)
+    assert first in str(theirs.value)
+    assert str(ours.value) == str(theirs.value)
