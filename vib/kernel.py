@@ -302,16 +302,19 @@ def _self_check_dgesv(fn: Any) -> bool:
 def _self_check_scalar() -> bool:
     """numpy's 1x1 ``solve(J, -r)`` is ``-r / J`` and its 1-term dot is ``0.0 + x*y``.
 
-    Then the kernel skips the BLAS/LAPACK call for single-tear loops (most loops).
+    Then the kernel skips the BLAS/LAPACK call for single-tear loops (most loops). The 400
+    solves are one call on a stack of 1x1 systems: numpy's ``solve`` gufunc makes the same
+    LAPACK ``dgesv`` call (n = 1, nrhs = 1) for each system of a stack as for one system
+    alone (``solve1``, a vector right-hand side), without 400 calls' Python overhead.
     """
     rng = np.random.default_rng(97531)
-    for _ in range(400):
-        jac, r, x, y = rng.normal(size=4) * 10.0 ** rng.integers(-6, 7, size=4)
-        if np.linalg.solve(np.array([[jac]]), np.array([-r]))[0] != -r / jac:
-            return False
-        if float(np.array([x]) @ np.array([y])) != 0.0 + x * y:
-            return False
-    return True
+    draws = rng.normal(size=(4, 400)) * 10.0 ** rng.integers(-6, 7, size=(4, 400))
+    jac, r, x, y = draws
+    solved = np.linalg.solve(jac.reshape(-1, 1, 1), (-r).reshape(-1, 1, 1))[:, 0, 0]
+    if solved.tobytes() != (-r / jac).tobytes():
+        return False
+    return all(float(np.array([a]) @ np.array([b])) == 0.0 + a * b
+               for a, b in zip(x.tolist(), y.tolist(), strict=True))
 
 
 #: id of a ``vk_bspline`` function -> (the function, kept alive so that its id stays its
@@ -1038,8 +1041,15 @@ def _native_inputs(kernel: Kernel, profile: ProfileLike, bindings: Sequence[Any]
     a = np.ascontiguousarray(a, dtype=np.float64)
     b = np.ascontiguousarray(b, dtype=np.float64)
     assert a.shape == b.shape == (len(bindings),)
+    curves = getattr(profile, "_curves", {})
     for j, channel, derivative in plan.own:
-        out[:, j] = profile.evaluate(channel, times, derivative)
+        curve = curves.get(channel)
+        if curve is None:
+            out[:, j] = profile.evaluate(channel, times, derivative)
+        else:
+            # what profile.evaluate computes for finite times inside [start, stop] (its
+            # checks pass and its clip changes no time): the curve at these times
+            out[:, j] = curve(times, derivative)
     state = np.zeros(max(plan.n_state, 1), dtype=np.int64)
     kernel.inputs(ctypes.byref(plan.struct), times.ctypes.data, len(times), a.ctypes.data,
                   b.ctypes.data, out.ctypes.data, state.ctypes.data)
