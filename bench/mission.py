@@ -23,6 +23,7 @@ Usage::
     python bench/mission.py --smoke                      # the first 60 s only, and --memory at 36 s (CI)
     python bench/mission.py --manifest architectures/conventional.yaml --repeat 3 --save-record new.npz
     python bench/mission.py --compare-records old.npz new.npz   # bit-identical? max abs diff
+    python bench/mission.py --manifest architectures/conventional.yaml --fmi 3  # FMI 3 FMUs
     python bench/mission.py --csv-hours 1                # load a 1 h, 1 ms CSV profile: peak RSS
     python bench/mission.py --memory --hours 10 --dt 1e-3  # a 10 h, 1 ms mission: peak RSS
     python bench/mission.py --memory --smoke             # the same for 36 s (CI)
@@ -56,9 +57,10 @@ DEFAULT_MANIFESTS = (REPO / "architectures" / "conventional.yaml", REPO / "archi
 
 
 def one_case(manifest: str, profile: str | None, step: float, engine: str, decimation: int | None,
-             stop: float | None, save: str | None = None) -> dict[str, object]:
+             stop: float | None, save: str | None = None, fmi: int | None = None) -> dict[str, object]:
     """Run one case in this process (the child) and return its figures; ``save``: write the
-    recorded arrays there (``.npz``, for :func:`compare_records`)."""
+    recorded arrays there (``.npz``, for :func:`compare_records`); ``fmi``: run every
+    reference FMU of the manifest in this FMI version (``Architecture.with_fmi_version``)."""
     from vib.graph import wire
     from vib.manifest import load_architecture
     from vib.engine import make_grid, simulate_wired
@@ -66,6 +68,8 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
     from vib.simulation import load_components
 
     arch = load_architecture(manifest)
+    if fmi is not None:
+        arch = arch.with_fmi_version(fmi)
     prof = load_profile(profile if profile is not None else arch.profile)  # type: ignore[arg-type]
     wired = wire(arch, load_components(arch), prof)
     grid = make_grid(wired, prof, step=step, stop=None if stop is None else prof.start + stop)
@@ -81,7 +85,7 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
         np.savez(save, time=result.time, values=result.values, loop_iterations=its,
                  loop_residuals=result.loop_residuals, node_residuals=result.node_residuals)
     return {
-        "manifest": Path(manifest).name,
+        "manifest": Path(manifest).name + ("" if fmi is None else f" (FMI {fmi})"),
         "profile": Path(str(prof.path)).name,
         "engine": engine,
         "components": len(wired.components),
@@ -361,7 +365,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="write the first manifest's recorded arrays to this .npz (native engine)")
     ap.add_argument("--compare-records", nargs=2, type=Path, metavar=("A", "B"),
                     help="compare two --save-record files: bit-identical? largest difference")
-    ap.add_argument("--child", nargs=7, help=argparse.SUPPRESS)
+    ap.add_argument("--fmi", type=int, choices=(2, 3),
+                    help="run the manifests' reference FMUs in this FMI version (default: the manifest's)")
+    ap.add_argument("--child", nargs=8, help=argparse.SUPPRESS)
     ap.add_argument("--csv-child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.memory_child:
@@ -384,11 +390,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.compare_records:
         return 0 if compare_records(*args.compare_records) else 1
     if args.child:
-        manifest, profile, step, engine, decimation, stop, save = args.child
+        manifest, profile, step, engine, decimation, stop, save, fmi = args.child
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
         r = one_case(manifest, None if profile == "-" else profile, float(step), engine,
                      None if decimation == "-" else int(decimation), None if stop == "-" else float(stop),
-                     None if save == "-" else save)
+                     None if save == "-" else save, None if fmi == "-" else int(fmi))
         print(json.dumps(r))
         return 0
     if args.smoke:
@@ -401,13 +407,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             print(f"skipped {m}: the manifest does not exist (yet)")
     stop = "-" if args.stop is None else repr(args.stop)
+    fmi = "-" if args.fmi is None else str(args.fmi)
     print(f"missions at h = {args.step} s, one core per case")
     cpu: dict[tuple[str, str], list[float]] = {}
     for rnd in range(max(args.repeat, 1)):
         for m in present:
             for engine in args.engine:
                 save = str(args.save_record) if args.save_record and rnd == 0 and m == present[0] else "-"
-                r = run_child([str(m), "-", repr(args.step), engine, "-", stop, save])
+                r = run_child([str(m), "-", repr(args.step), engine, "-", stop, save, fmi])
                 show(r)
                 if "cpu_s" in r:
                     cpu.setdefault((m.name, engine), []).append(float(r["cpu_s"]))  # type: ignore[arg-type]
@@ -422,7 +429,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"long haul at h = {args.long_step} s, recording every {args.long_decimation}th point")
             for engine in args.engine:
                 show(run_child([str(present[0]), str(prof), repr(args.long_step), engine,
-                                str(args.long_decimation), stop, "-"]))
+                                str(args.long_decimation), stop, "-", fmi]))
     if args.smoke:  # the memory cases too, at 36 s
         return 0 if run_memory(0.01, args.dt, args.format, args.treatment) else 1
     return 0
