@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import fmpy
+import numpy as np
 import pytest
 from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
@@ -23,6 +24,7 @@ from me_fmus import MEFMUs
 
 import vib.fmu
 from vib.fmu import (
+    FMUComponent,
     extracted_description,
     fmpy_class,
     read_model_info,
@@ -71,28 +73,82 @@ def _kwargs(folder: Path, md: Any, interface: str, fmi: int, name: str) -> dict[
 
 @pytest.mark.parametrize(("interface", "fmi"), list(CLASSES), ids=[f"{i}-fmi{v}" for i, v in CLASSES])
 def test_bindings_are_fmpys_own(interface: str, fmi: int, built_fmus: Any, me_fmus: MEFMUs,
-                                extracted: Any) -> None:
+                                extracted: Any, tmp_path: Path) -> None:
+    """fmpy's binding, vib's on the same library (shared) and vib's on another library (from
+    the table) are the same, function by function; the last object to free a library takes
+    its entry along, and a later object binds it afresh (and can call it)."""
     base = CLASSES[interface, fmi]
-    folder, md = extracted(_fmu(interface, fmi, built_fmus, me_fmus))
+    fmu = _fmu(interface, fmi, built_fmus, me_fmus)
+    folder, md = extracted(fmu)
+    other_folder = safe_extract(fmu, tmp_path / "copy")  # the same FMU, another library file
     theirs = base(**_kwargs(folder, md, interface, fmi, "fmpy"))
     first = fmpy_class(base)(**_kwargs(folder, md, interface, fmi, "first"))
     second = fmpy_class(base)(**_kwargs(folder, md, interface, fmi, "second"))
+    other = fmpy_class(base)(**_kwargs(other_folder, md, interface, fmi, "other"))
+    objects = [theirs, first, second, other]
     try:
         assert fmpy_class(base) is type(first)
         assert isinstance(first, base)
         assert type(first).__name__ == base.__name__  # fmpy picks the fmi2/fmi3 prefix by name
-        assert base in vib.fmu._BINDINGS  # so `second` was bound from the table
+        assert base in vib.fmu._BINDINGS  # so `other` was bound from the table
         want = _binding(theirs)
         assert len(want) > 20
-        assert _binding(first) == want
-        assert _binding(second) == want
-        for name, f in second._functions.items():
-            # the object's own library: what vib takes as fmu.dll.<name> is the bound function
-            assert getattr(second.dll, f.__name__) is f
+        for obj in (first, second, other):
+            assert _binding(obj) == want
+        # one library, one binding: the second object uses the first one's
+        assert second.dll is first.dll
+        assert all(second._functions[n] is f for n, f in first._functions.items())
+        # another library: its own functions, what vib takes as fmu.dll.<name>
+        assert other.dll is not first.dll
+        for name, f in other._functions.items():
+            assert getattr(other.dll, f.__name__) is f
             assert f is not first._functions[name]
+        key = (base, first.dll._name)
+        assert vib.fmu._LIBRARIES[key].users == 2
+        second.freeLibrary()
+        objects.remove(second)
+        assert vib.fmu._LIBRARIES[key].users == 1
+        first.freeLibrary()
+        objects.remove(first)
+        assert key not in vib.fmu._LIBRARIES
+        again = fmpy_class(base)(**_kwargs(folder, md, interface, fmi, "again"))
+        objects.append(again)
+        assert vib.fmu._LIBRARIES[key].users == 1
+        assert _binding(again) == want
+        version = again.fmi2GetVersion() if fmi == 2 else again.fmi3GetVersion()
+        assert version.decode().startswith(f"{fmi}.")
     finally:
-        for obj in (theirs, first, second):
+        for obj in objects:
             obj.freeLibrary()
+
+
+def test_instances_of_one_fmu_share_its_library_until_the_last_closes(built_fmus: Any) -> None:
+    """Two instances of one FMU: one library binding; closing one leaves the other stepping,
+    closing both releases the binding."""
+    info = read_model_info(built_fmus["Gearbox", 2])
+    a = FMUComponent("a", info, {})
+    b = FMUComponent("b", info, {})
+    try:
+        assert a._fmu.dll is b._fmu.dll
+        key = (FMU2Slave, a._fmu.dll._name)
+        assert vib.fmu._LIBRARIES[key].users == 2
+        inputs = [v.name for v in info.by_causality("input")]
+        outputs = [v.name for v in info.by_causality("output")]
+        port = b.port(inputs, outputs)
+        for comp in (a, b):
+            comp.enter_initialization(0.0, 1.0)
+            comp.exit_initialization()
+        a.close()
+        assert vib.fmu._LIBRARIES[key].users == 1
+        port.set(np.ones(len(inputs)))
+        b.do_step(0.0, 0.1)
+        out = np.full(len(outputs), np.nan)
+        port.get(out)
+        assert np.all(np.isfinite(out))
+    finally:
+        a.close()
+        b.close()
+    assert key not in vib.fmu._LIBRARIES
 
 
 def _library_without(folder: Path, fmi: int, symbols: list[str], missing: set[str]) -> Path:

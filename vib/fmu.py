@@ -20,6 +20,7 @@ import logging
 import math
 import shutil
 import tempfile
+import threading
 import zipfile
 from collections import deque
 from collections.abc import Mapping, Sequence
@@ -873,20 +874,42 @@ def release_extraction(path: Path) -> None:
 
 # fmpy binds its FMI functions per FMU object (``_FMU._loadFunctions``): for every ``fmi2*``
 # / ``fmi3*`` method of the class it takes ``inspect.signature`` and sets the C function's
-# ``argtypes`` / ``restype`` / ``argnames`` from the annotations - about 3 ms for each
-# instance, the same table every time. vib's instances use subclasses (:func:`fmpy_class`)
-# that let fmpy bind the first object of each class and then apply the table it produced to
-# every later object's own library (one ``dlsym`` and three attributes per function).
+# ``argtypes`` / ``restype`` / ``argnames`` from the annotations - about 2 ms for each FMI 2
+# instance, the same table every time. vib's instances use subclasses (:func:`fmpy_class`):
+# fmpy binds the first object of each class, and its table binds the first object of every
+# other library (one ``dlsym`` and three attributes per function); later objects of the same
+# class on the same library (the instances of one FMU share one extraction, so one library)
+# take that object's ``dll`` and bound functions, counted, until the last one unloads it.
 _BINDINGS: dict[type, tuple[tuple[str, str, Any, Any, Any], ...]] = {}
 _FAST_CLASSES: dict[type, type] = {}
 
 
+@dataclass
+class _Library:
+    """The bound functions of one loaded library, shared by the objects of one class."""
+
+    dll: Any  # ctypes.CDLL
+    functions: dict[str, Any]
+    users: int
+
+
+#: (fmpy class, library path) -> its bound functions, while an object of the class uses them
+_LIBRARIES: dict[tuple[type, str], _Library] = {}
+_LIBRARIES_LOCK = threading.Lock()
+
+
 def fmpy_class(base: type) -> type:
     """A subclass of the fmpy FMU class ``base`` (``FMU2Slave``, ``FMU3Slave``,
-    ``FMU2Model``, ``FMU3Model``) that binds the FMI functions from the table fmpy made for
-    the first instance of the class (same symbols in the same order, same ``argtypes``,
-    ``restype`` and ``argnames``); it behaves as ``base`` in every other respect, and as
-    ``base`` entirely when fmpy binds its functions in another way (older fmpy).
+    ``FMU2Model``, ``FMU3Model``) whose FMI functions are bound once per loaded library.
+
+    The first object of the class is bound by fmpy; the table it makes (symbol, ``argtypes``,
+    ``restype``, ``argnames`` of every function, in fmpy's order) binds the first object of
+    every other library; an object whose library is already bound for the class (its handle
+    the same: ``dlopen`` of a loaded path returns it) takes that ``CDLL`` and its functions,
+    and ``freeLibrary`` gives them back (the entry goes with the last object, before the
+    library is closed, so a library loaded again later is bound afresh). The objects behave
+    as ``base`` in every other respect, and as ``base`` entirely when fmpy binds its
+    functions in another way (an older fmpy).
 
     Keeps the class name: fmpy chooses the ``fmi2`` / ``fmi3`` prefix from it.
     """
@@ -894,14 +917,14 @@ def fmpy_class(base: type) -> type:
     if cls is not None:
         return cls
     own = getattr(base, "_loadFunctions", None)
+    free = getattr(base, "freeLibrary", None)
 
-    def _loadFunctions(self: Any) -> None:
-        functions = getattr(self, "_functions", None)
+    def bind(self: Any, functions: dict[str, Any]) -> None:
         table = _BINDINGS.get(base)
-        if table is None or not isinstance(functions, dict) or functions:
+        if table is None:
             assert own is not None
             own(self)
-            if table is None and isinstance(functions, dict) and functions:
+            if functions:
                 _BINDINGS[base] = tuple(
                     (name, f.__name__, getattr(f, "argnames", None), f.argtypes, f.restype)
                     for name, f in functions.items()
@@ -915,9 +938,43 @@ def fmpy_class(base: type) -> type:
             f.restype = restype
             functions[name] = f
 
+    def _loadFunctions(self: Any) -> None:
+        functions = getattr(self, "_functions", None)
+        dll = self.dll
+        path, handle = getattr(dll, "_name", None), getattr(dll, "_handle", None)
+        if not isinstance(functions, dict) or functions or not isinstance(path, str) or handle is None:
+            assert own is not None
+            own(self)
+            return
+        key = (base, path)
+        with _LIBRARIES_LOCK:
+            shared = _LIBRARIES.get(key)
+            if shared is not None and shared.dll._handle == handle:
+                self.dll = shared.dll
+                functions.update(shared.functions)
+                shared.users += 1
+                self._vib_library = key
+                return
+            bind(self, functions)
+            _LIBRARIES[key] = _Library(dll, dict(functions), 1)
+            self._vib_library = key
+
+    def freeLibrary(self: Any) -> None:
+        key = self.__dict__.pop("_vib_library", None)
+        if key is not None:
+            with _LIBRARIES_LOCK:
+                shared = _LIBRARIES.get(key)
+                if shared is not None and shared.dll is self.dll:
+                    shared.users -= 1
+                    if shared.users <= 0:
+                        del _LIBRARIES[key]
+        assert free is not None
+        free(self)
+
     namespace: dict[str, Any] = {"__module__": __name__, "__doc__": base.__doc__}
-    if own is not None:
+    if own is not None and free is not None:
         namespace["_loadFunctions"] = _loadFunctions
+        namespace["freeLibrary"] = freeLibrary
     cls = type(base.__name__, (base,), namespace)
     _FAST_CLASSES[base] = cls
     return cls
