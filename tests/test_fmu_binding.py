@@ -181,3 +181,30 @@ def test_a_missing_function_fails_as_in_fmpy(fmi: int, built_fmus: Any, me_fmus:
         fmpy_class(base)(**kwargs)
     assert first in str(theirs.value)
     assert str(ours.value) == str(theirs.value)
+
+
+def test_the_model_description_is_read_once_per_extraction(built_fmus: Any, tmp_path: Path) -> None:
+    """Instances of one FMU share one extraction and the model description read with it;
+    both go with the last instance."""
+    info = read_model_info(built_fmus["Gearbox", 2])
+    a = FMUComponent("a", info, {})
+    b = FMUComponent("b", info, {})
+    try:
+        assert a._tmp == b._tmp
+        folder = a._tmp
+        assert folder is not None
+        assert a._md is b._md is vib.fmu._DESCRIPTIONS[folder]
+        assert a._md.guid == info.token
+        a.close()
+        assert folder in vib.fmu._DESCRIPTIONS
+        assert folder.is_dir()
+    finally:
+        a.close()
+        b.close()
+    assert folder not in vib.fmu._DESCRIPTIONS
+    assert not folder.exists()
+    # a folder shared_extraction did not make: read from its file, not kept
+    copy = safe_extract(info.path, tmp_path / "copy")
+    md = extracted_description(copy)
+    assert md.guid == info.token
+    assert copy not in vib.fmu._DESCRIPTIONS
