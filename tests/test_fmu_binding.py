@@ -10,6 +10,7 @@ failure on a library that lacks a function with fmpy's.
 
 from __future__ import annotations
 
+import re
 import subprocess
 from collections.abc import Iterator
 from pathlib import Path
@@ -18,11 +19,13 @@ from typing import Any
 import fmpy
 import numpy as np
 import pytest
+from broken_fmus import rewrite_fmu
 from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from me_fmus import MEFMUs
 
 import vib.fmu
+from vib.errors import FMULoadError
 from vib.fmu import (
     FMUComponent,
     extracted_description,
@@ -33,6 +36,7 @@ from vib.fmu import (
     shared_extraction,
 )
 from vib.fmu_build import find_compiler
+from vib.model_exchange import ModelExchangeComponent
 
 CLASSES = {("cs", 2): FMU2Slave, ("cs", 3): FMU3Slave, ("me", 2): FMU2Model, ("me", 3): FMU3Model}
 
@@ -183,12 +187,12 @@ def test_a_missing_function_fails_as_in_fmpy(fmi: int, built_fmus: Any, me_fmus:
     assert str(ours.value) == str(theirs.value)
 
 
-def test_the_model_description_is_read_once_per_extraction(built_fmus: Any, tmp_path: Path) -> None:
-    """Instances of one FMU share one extraction and the model description read with it;
-    both go with the last instance."""
-    info = read_model_info(built_fmus["Gearbox", 2])
-    a = FMUComponent("a", info, {})
-    b = FMUComponent("b", info, {})
+def test_the_model_description_is_read_once_per_extraction(me_fmus: MEFMUs, tmp_path: Path) -> None:
+    """Instances of one FMU share one extraction and (model exchange: fmpy's) model
+    description read with it; both go with the last instance."""
+    info = read_model_info(me_fmus("Lag", 2))
+    a = ModelExchangeComponent("a", info, {})
+    b = ModelExchangeComponent("b", info, {})
     try:
         assert a._tmp == b._tmp
         folder = a._tmp
@@ -208,3 +212,45 @@ def test_the_model_description_is_read_once_per_extraction(built_fmus: Any, tmp_
     md = extracted_description(copy)
     assert md.guid == info.token
     assert copy not in vib.fmu._DESCRIPTIONS
+
+
+def test_an_fmu_instantiated_once_per_process_gets_an_extraction_per_instance(built_fmus: Any,
+                                                                               tmp_path: Path) -> None:
+    """canBeInstantiatedOnlyOncePerProcess="true": each instance loads its own copy of the
+    library (its own extraction), both run, and both copies are removed."""
+    def once_only(xml: str) -> str:
+        flag = 'canBeInstantiatedOnlyOncePerProcess="'
+        assert xml.count(f'{flag}false"') == 1
+        return xml.replace(f'{flag}false"', f'{flag}true"')
+
+    once = rewrite_fmu(built_fmus["Gearbox", 2], tmp_path / "Gearbox.fmu", edit_xml=once_only)
+    info = read_model_info(once)
+    assert info.instantiate_once == ("cs",)
+    assert read_model_info(built_fmus["Gearbox", 2]).instantiate_once == ()
+    a = FMUComponent("a", info, {})
+    b = FMUComponent("b", info, {})
+    try:
+        assert a._tmp != b._tmp
+        assert a._fmu.dll._handle != b._fmu.dll._handle
+        for comp in (a, b):
+            comp.enter_initialization(0.0, 1.0)
+            comp.exit_initialization()
+            comp.do_step(0.0, 0.1)
+    finally:
+        a.close()
+        b.close()
+    assert a._tmp is None
+    assert b._tmp is None
+
+
+def test_a_model_exchange_only_fmu_is_no_co_simulation_component(me_fmus: MEFMUs, tmp_path: Path) -> None:
+    def drop_co_simulation(xml: str) -> str:
+        out, n = re.subn(r"<CoSimulation\b.*?</CoSimulation>", "", xml, count=1, flags=re.DOTALL)
+        assert n == 1
+        return out
+
+    only_me = rewrite_fmu(me_fmus("Lag", 2), tmp_path / "Lag.fmu", edit_xml=drop_co_simulation)
+    info = read_model_info(only_me)
+    assert info.interfaces == ("me",)
+    with pytest.raises(FMULoadError, match=r"'lag': it offers no co-simulation interface \(model exchange\)"):
+        FMUComponent("lag", info, {})

@@ -152,6 +152,9 @@ class ModelInfo:
     #: model exchange: number of continuous states and event indicators
     n_states: int = 0
     n_event_indicators: int = 0
+    #: interfaces whose element says ``canBeInstantiatedOnlyOncePerProcess``: every
+    #: instance then gets its own extraction (its own library file)
+    instantiate_once: tuple[str, ...] = ()
 
     @property
     def major(self) -> int:
@@ -387,6 +390,8 @@ def _read_cached(path: Path, mtime_ns: int, size: int) -> ModelInfo:
         default_tolerance=_float_or_none(de.tolerance) if de is not None else None,
         n_states=len(md.derivatives),
         n_event_indicators=int(md.numberOfEventIndicators or len(getattr(md, "eventIndicators", []) or [])),
+        instantiate_once=tuple(k for k, x in (("cs", cs), ("me", me), ("se", se))
+                               if x is not None and bool(getattr(x, "canBeInstantiatedOnlyOncePerProcess", False))),
     )
 
 
@@ -579,14 +584,17 @@ class FMUComponent:
 
     def _open(self) -> None:
         info = self.info
+        identifier = info.model_identifiers.get("cs")
+        if identifier is None:
+            raise FMULoadError(info.path, f"cannot instantiate the FMU as '{self.name}': it offers no co-simulation "
+                               f"interface ({info.interface_text})")
         self._tmp = shared_extraction(info, safe_extract)
-        md = extracted_description(self._tmp)
-        self._md = md
         try:
+            # the model description is the one read_model_info read from the same archive
             if info.major == 2:
-                self._open_fmi2(md)
+                self._open_fmi2(identifier)
             else:
-                self._open_fmi3(md)
+                self._open_fmi3(identifier)
         except FMUCallError:
             raise
         except Exception as e:
@@ -595,7 +603,7 @@ class FMUComponent:
             ) from e
         self._set_parameters()
 
-    def _open_fmi2(self, md: Any) -> None:
+    def _open_fmi2(self, identifier: str) -> None:
         from fmpy import calloc, free
         from fmpy.fmi2 import (
             FMU2Slave,
@@ -606,9 +614,9 @@ class FMUComponent:
         )
 
         fmu = fmpy_class(FMU2Slave)(
-            guid=md.guid,
+            guid=self.info.token,
             unzipDirectory=str(self._tmp),
-            modelIdentifier=md.coSimulation.modelIdentifier,
+            modelIdentifier=identifier,
             instanceName=self.name,
         )
         callbacks = fmi2CallbackFunctions()
@@ -632,13 +640,13 @@ class FMUComponent:
         self._do_step_fn = dll.fmi2DoStep
         self._component = fmu.component
 
-    def _open_fmi3(self, md: Any) -> None:
+    def _open_fmi3(self, identifier: str) -> None:
         from fmpy.fmi3 import FMU3Slave
 
         fmu = fmpy_class(FMU3Slave)(
-            guid=md.instantiationToken,
+            guid=self.info.token,
             unzipDirectory=str(self._tmp),
-            modelIdentifier=md.coSimulation.modelIdentifier,
+            modelIdentifier=identifier,
             instanceName=self.name,
         )
         name = self.name
@@ -821,15 +829,15 @@ def free_fmu(name: str, fmu: Any, *, instantiated: bool, initialized: bool) -> N
 # loaded copy of the binary (dlopen of the same path), as FMI intends for an FMU that can be
 # instantiated more than once; 30 instances of one FMU no longer load 30 libraries.
 _SHARED: dict[str, tuple[Path, int]] = {}
-# extraction folder -> its modelDescription.xml as fmpy reads it (read once per extraction,
-# not once per instance; fmpy's objects are only read by vib and fmpy's instantiation)
+# extraction folder -> its modelDescription.xml as fmpy reads it, for the model-exchange
+# components (read once per extraction, not once per instance; only read, by vib and fmpy)
 _DESCRIPTIONS: dict[Path, Any] = {}
 
 
 def shared_extraction(info: ModelInfo, extract: Any) -> Path:
-    """A checked extraction of the FMU (no path traversal, symlinks or zip bombs)."""
-    from fmpy.model_description import read_model_description
-
+    """A checked extraction of the FMU (no path traversal, symlinks or zip bombs): one per
+    FMU file and process, or one per instance when an interface of the FMU says
+    ``canBeInstantiatedOnlyOncePerProcess`` (:attr:`ModelInfo.instantiate_once`)."""
     key = info.sha256
     if key in _SHARED:
         path, count = _SHARED[key]
@@ -838,25 +846,26 @@ def shared_extraction(info: ModelInfo, extract: Any) -> Path:
     path = Path(tempfile.mkdtemp(prefix=f"vib-{info.model_identifier}-"))
     try:
         extract(info.path, path)
-        md = read_model_description(str(path / "modelDescription.xml"), validate=False)
     except BaseException:
         shutil.rmtree(path, ignore_errors=True)
         raise
-    _DESCRIPTIONS[path] = md
-    if getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False):
+    if info.instantiate_once:
         return path  # private copy: a second instance gets its own library file
     _SHARED[key] = (path, 1)
     return path
 
 
 def extracted_description(path: Path) -> Any:
-    """fmpy's model description of an extraction made by :func:`shared_extraction` (read
-    when it was extracted; read again only for a folder it did not make)."""
+    """fmpy's model description of an extraction made by :func:`shared_extraction`, read
+    once per extraction (kept until :func:`release_extraction`; a folder it did not make
+    is read every time)."""
     md = _DESCRIPTIONS.get(path)
     if md is None:
         from fmpy.model_description import read_model_description
 
         md = read_model_description(str(path / "modelDescription.xml"), validate=False)
+        if any(shared == path for shared, _count in _SHARED.values()):
+            _DESCRIPTIONS[path] = md
     return md
 
 
