@@ -32,6 +32,7 @@ from vib.fmu import (
     fmpy_class,
     read_model_info,
     release_extraction,
+    run_extract,
     safe_extract,
     shared_extraction,
 )
@@ -254,3 +255,34 @@ def test_a_model_exchange_only_fmu_is_no_co_simulation_component(me_fmus: MEFMUs
     assert info.interfaces == ("me",)
     with pytest.raises(FMULoadError, match=r"'lag': it offers no co-simulation interface \(model exchange\)"):
         FMUComponent("lag", info, {})
+
+
+def test_a_run_extracts_what_running_needs(built_fmus: Any, tmp_path: Path) -> None:
+    """The extraction of a running instance: the model description, this platform's binary
+    and the resources; not the documentation, the sources or other platforms' binaries.
+    The instance runs from it."""
+    platform = fmpy.platform
+    fmu = rewrite_fmu(built_fmus["Gearbox", 2], tmp_path / "Gearbox.fmu", add={
+        "resources/table.csv": b"1,2\n", "binaries/win64/Gearbox.dll": b"MZ", "extra/org.example/x.txt": b"x",
+    })
+    info = read_model_info(fmu)
+    comp = FMUComponent("g", info, {})
+    try:
+        folder = comp._tmp
+        assert folder is not None
+        files = sorted(str(f.relative_to(folder)) for f in folder.rglob("*") if f.is_file())
+        assert files == sorted(["modelDescription.xml", f"binaries/{platform}/Gearbox.so", "resources/table.csv",
+                                "extra/org.example/x.txt"])
+        comp.enter_initialization(0.0, 1.0)
+        comp.exit_initialization()
+        comp.do_step(0.0, 0.1)
+    finally:
+        comp.close()
+
+
+def test_entries_not_extracted_are_checked_all_the_same(built_fmus: Any, tmp_path: Path) -> None:
+    hostile = rewrite_fmu(built_fmus["Gearbox", 2], tmp_path / "Gearbox.fmu",
+                          add={"sources/../../escaped.txt": b"x"})
+    with pytest.raises(FMULoadError, match=r"escaped\.txt"):
+        run_extract(read_model_info(built_fmus["Gearbox", 2]))(hostile, tmp_path / "out")
+    assert not (tmp_path / "escaped.txt").exists()

@@ -384,6 +384,7 @@ def safe_extract(
     max_total_bytes: int = DEFAULT_MAX_TOTAL_BYTES,
     max_files: int = DEFAULT_MAX_FILES,
     require_binary: bool = True,
+    skip: Callable[[str], bool] | None = None,
 ) -> Path:
     """Check an FMU archive (see the module docstring) and extract it into ``dest``.
 
@@ -401,6 +402,9 @@ def safe_extract(
         Limit on the number of entries.
     require_binary
         Refuse an archive without a binary for this platform.
+    skip
+        Entries (by archive name) for which it returns True are not extracted; they are
+        checked all the same.
 
     Returns
     -------
@@ -426,19 +430,21 @@ def safe_extract(
     elif not out.is_dir() or any(out.iterdir()):
         raise FMULoadError(path, f"cannot extract into {out}: not an empty folder")
     try:
-        _extract_all(path, out, max_total_bytes)
+        _extract_all(path, out, max_total_bytes, skip)
     except BaseException:
         _clean(out, created)
         raise
     return out
 
 
-def _extract_all(path: Path, out: Path, max_total_bytes: int) -> None:
+def _extract_all(path: Path, out: Path, max_total_bytes: int, skip: Callable[[str], bool] | None = None) -> None:
     left = max_total_bytes
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0)
     flags |= getattr(os, "O_BINARY", 0)
     with zipfile.ZipFile(path) as zf:
         for info in zf.infolist():
+            if skip is not None and skip(info.filename):
+                continue
             target = out.joinpath(*[p for p in info.filename.split("/") if p])
             if target == out:
                 continue

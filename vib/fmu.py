@@ -32,7 +32,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from vib.archive import inspect_archive, safe_extract
+from vib.archive import inspect_archive, platform_name, safe_extract
 from vib.errors import (
     FMUCallError,
     FMULoadError,
@@ -588,7 +588,7 @@ class FMUComponent:
         if identifier is None:
             raise FMULoadError(info.path, f"cannot instantiate the FMU as '{self.name}': it offers no co-simulation "
                                f"interface ({info.interface_text})")
-        self._tmp = shared_extraction(info, safe_extract)
+        self._tmp = shared_extraction(info, run_extract(info))
         try:
             # the model description is the one read_model_info read from the same archive
             if info.major == 2:
@@ -834,10 +834,29 @@ _SHARED: dict[str, tuple[Path, int]] = {}
 _DESCRIPTIONS: dict[Path, Any] = {}
 
 
+def run_extract(info: ModelInfo) -> Any:
+    """:func:`vib.archive.safe_extract` of what running the FMU needs: every entry is
+    checked, but ``documentation/``, ``sources/`` and other platforms' binaries are not
+    written (an FMU reaches only its ``resources/`` at run time, fmpy loads only
+    ``binaries/<this platform>/``)."""
+    import functools
+
+    platform = platform_name(info.major)
+
+    def skip(name: str) -> bool:
+        top, _, rest = name.partition("/")
+        if top in ("documentation", "sources"):
+            return True
+        return top == "binaries" and rest.partition("/")[0] != platform
+
+    return functools.partial(safe_extract, skip=skip)
+
+
 def shared_extraction(info: ModelInfo, extract: Any) -> Path:
     """A checked extraction of the FMU (no path traversal, symlinks or zip bombs): one per
     FMU file and process, or one per instance when an interface of the FMU says
-    ``canBeInstantiatedOnlyOncePerProcess`` (:attr:`ModelInfo.instantiate_once`)."""
+    ``canBeInstantiatedOnlyOncePerProcess`` (:attr:`ModelInfo.instantiate_once`).
+    ``extract(fmu, folder)``: :func:`vib.archive.safe_extract`, or :func:`run_extract`'s."""
     key = info.sha256
     if key in _SHARED:
         path, count = _SHARED[key]

@@ -47,7 +47,6 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from vib.archive import safe_extract
 from vib.errors import (
     FMUCallError,
     FMULoadError,
@@ -65,6 +64,7 @@ from vib.fmu import (
     fmpy_class,
     free_fmu,
     release_extraction,
+    run_extract,
     shared_extraction,
 )
 
@@ -429,7 +429,7 @@ class ModelExchangeComponent:
 
     def _open(self) -> None:
         info = self.info
-        self._tmp = shared_extraction(info, safe_extract)
+        self._tmp = shared_extraction(info, run_extract(info))
         md = extracted_description(self._tmp)
         self._md = md
         self._nx = int(md.numberOfContinuousStates or len(md.derivatives))
