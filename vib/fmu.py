@@ -20,6 +20,7 @@ import logging
 import math
 import shutil
 import tempfile
+import threading
 import zipfile
 from collections import deque
 from collections.abc import Mapping, Sequence
@@ -31,7 +32,7 @@ from typing import Any, Literal, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from vib.archive import inspect_archive, safe_extract
+from vib.archive import inspect_archive, platform_name, safe_extract
 from vib.errors import (
     FMUCallError,
     FMULoadError,
@@ -151,6 +152,9 @@ class ModelInfo:
     #: model exchange: number of continuous states and event indicators
     n_states: int = 0
     n_event_indicators: int = 0
+    #: interfaces whose element says ``canBeInstantiatedOnlyOncePerProcess``: every
+    #: instance then gets its own extraction (its own library file)
+    instantiate_once: tuple[str, ...] = ()
 
     @property
     def major(self) -> int:
@@ -386,6 +390,8 @@ def _read_cached(path: Path, mtime_ns: int, size: int) -> ModelInfo:
         default_tolerance=_float_or_none(de.tolerance) if de is not None else None,
         n_states=len(md.derivatives),
         n_event_indicators=int(md.numberOfEventIndicators or len(getattr(md, "eventIndicators", []) or [])),
+        instantiate_once=tuple(k for k, x in (("cs", cs), ("me", me), ("se", se))
+                               if x is not None and bool(getattr(x, "canBeInstantiatedOnlyOncePerProcess", False))),
     )
 
 
@@ -577,17 +583,18 @@ class FMUComponent:
     # -- set-up ---------------------------------------------------------------------
 
     def _open(self) -> None:
-        from fmpy.model_description import read_model_description
-
         info = self.info
-        self._tmp = shared_extraction(info, safe_extract)
-        md = read_model_description(str(self._tmp / "modelDescription.xml"), validate=False)
-        self._md = md
+        identifier = info.model_identifiers.get("cs")
+        if identifier is None:
+            raise FMULoadError(info.path, f"cannot instantiate the FMU as '{self.name}': it offers no co-simulation "
+                               f"interface ({info.interface_text})")
+        self._tmp = shared_extraction(info, run_extract(info))
         try:
+            # the model description is the one read_model_info read from the same archive
             if info.major == 2:
-                self._open_fmi2(md)
+                self._open_fmi2(identifier)
             else:
-                self._open_fmi3(md)
+                self._open_fmi3(identifier)
         except FMUCallError:
             raise
         except Exception as e:
@@ -596,7 +603,7 @@ class FMUComponent:
             ) from e
         self._set_parameters()
 
-    def _open_fmi2(self, md: Any) -> None:
+    def _open_fmi2(self, identifier: str) -> None:
         from fmpy import calloc, free
         from fmpy.fmi2 import (
             FMU2Slave,
@@ -606,10 +613,10 @@ class FMUComponent:
             fmi2CallbackLoggerTYPE,
         )
 
-        fmu = FMU2Slave(
-            guid=md.guid,
+        fmu = fmpy_class(FMU2Slave)(
+            guid=self.info.token,
             unzipDirectory=str(self._tmp),
-            modelIdentifier=md.coSimulation.modelIdentifier,
+            modelIdentifier=identifier,
             instanceName=self.name,
         )
         callbacks = fmi2CallbackFunctions()
@@ -633,13 +640,13 @@ class FMUComponent:
         self._do_step_fn = dll.fmi2DoStep
         self._component = fmu.component
 
-    def _open_fmi3(self, md: Any) -> None:
+    def _open_fmi3(self, identifier: str) -> None:
         from fmpy.fmi3 import FMU3Slave
 
-        fmu = FMU3Slave(
-            guid=md.instantiationToken,
+        fmu = fmpy_class(FMU3Slave)(
+            guid=self.info.token,
             unzipDirectory=str(self._tmp),
-            modelIdentifier=md.coSimulation.modelIdentifier,
+            modelIdentifier=identifier,
             instanceName=self.name,
         )
         name = self.name
@@ -822,12 +829,34 @@ def free_fmu(name: str, fmu: Any, *, instantiated: bool, initialized: bool) -> N
 # loaded copy of the binary (dlopen of the same path), as FMI intends for an FMU that can be
 # instantiated more than once; 30 instances of one FMU no longer load 30 libraries.
 _SHARED: dict[str, tuple[Path, int]] = {}
+# extraction folder -> its modelDescription.xml as fmpy reads it, for the model-exchange
+# components (read once per extraction, not once per instance; only read, by vib and fmpy)
+_DESCRIPTIONS: dict[Path, Any] = {}
+
+
+def run_extract(info: ModelInfo) -> Any:
+    """:func:`vib.archive.safe_extract` of what running the FMU needs: every entry is
+    checked, but ``documentation/``, ``sources/`` and other platforms' binaries are not
+    written (an FMU reaches only its ``resources/`` at run time, fmpy loads only
+    ``binaries/<this platform>/``)."""
+    import functools
+
+    platform = platform_name(info.major)
+
+    def skip(name: str) -> bool:
+        top, _, rest = name.partition("/")
+        if top in ("documentation", "sources"):
+            return True
+        return top == "binaries" and rest.partition("/")[0] != platform
+
+    return functools.partial(safe_extract, skip=skip)
 
 
 def shared_extraction(info: ModelInfo, extract: Any) -> Path:
-    """A checked extraction of the FMU (no path traversal, symlinks or zip bombs)."""
-    from fmpy.model_description import read_model_description
-
+    """A checked extraction of the FMU (no path traversal, symlinks or zip bombs): one per
+    FMU file and process, or one per instance when an interface of the FMU says
+    ``canBeInstantiatedOnlyOncePerProcess`` (:attr:`ModelInfo.instantiate_once`).
+    ``extract(fmu, folder)``: :func:`vib.archive.safe_extract`, or :func:`run_extract`'s."""
     key = info.sha256
     if key in _SHARED:
         path, count = _SHARED[key]
@@ -836,14 +865,27 @@ def shared_extraction(info: ModelInfo, extract: Any) -> Path:
     path = Path(tempfile.mkdtemp(prefix=f"vib-{info.model_identifier}-"))
     try:
         extract(info.path, path)
-        md = read_model_description(str(path / "modelDescription.xml"), validate=False)
     except BaseException:
         shutil.rmtree(path, ignore_errors=True)
         raise
-    if getattr(md.coSimulation, "canBeInstantiatedOnlyOncePerProcess", False):
+    if info.instantiate_once:
         return path  # private copy: a second instance gets its own library file
     _SHARED[key] = (path, 1)
     return path
+
+
+def extracted_description(path: Path) -> Any:
+    """fmpy's model description of an extraction made by :func:`shared_extraction`, read
+    once per extraction (kept until :func:`release_extraction`; a folder it did not make
+    is read every time)."""
+    md = _DESCRIPTIONS.get(path)
+    if md is None:
+        from fmpy.model_description import read_model_description
+
+        md = read_model_description(str(path / "modelDescription.xml"), validate=False)
+        if any(shared == path for shared, _count in _SHARED.values()):
+            _DESCRIPTIONS[path] = md
+    return md
 
 
 def release_extraction(path: Path) -> None:
@@ -854,7 +896,116 @@ def release_extraction(path: Path) -> None:
                 return
             del _SHARED[key]
             break
+    _DESCRIPTIONS.pop(path, None)
     shutil.rmtree(path, ignore_errors=True)
+
+
+# fmpy binds its FMI functions per FMU object (``_FMU._loadFunctions``): for every ``fmi2*``
+# / ``fmi3*`` method of the class it takes ``inspect.signature`` and sets the C function's
+# ``argtypes`` / ``restype`` / ``argnames`` from the annotations - about 2 ms for each FMI 2
+# instance, the same table every time. vib's instances use subclasses (:func:`fmpy_class`):
+# fmpy binds the first object of each class, and its table binds the first object of every
+# other library (one ``dlsym`` and three attributes per function); later objects of the same
+# class on the same library (the instances of one FMU share one extraction, so one library)
+# take that object's ``dll`` and bound functions, counted, until the last one unloads it.
+_BINDINGS: dict[type, tuple[tuple[str, str, Any, Any, Any], ...]] = {}
+_FAST_CLASSES: dict[type, type] = {}
+
+
+@dataclass
+class _Library:
+    """The bound functions of one loaded library, shared by the objects of one class."""
+
+    dll: Any  # ctypes.CDLL
+    functions: dict[str, Any]
+    users: int
+
+
+#: (fmpy class, library path) -> its bound functions, while an object of the class uses them
+_LIBRARIES: dict[tuple[type, str], _Library] = {}
+_LIBRARIES_LOCK = threading.Lock()
+
+
+def fmpy_class(base: type) -> type:
+    """A subclass of the fmpy FMU class ``base`` (``FMU2Slave``, ``FMU3Slave``,
+    ``FMU2Model``, ``FMU3Model``) whose FMI functions are bound once per loaded library.
+
+    The first object of the class is bound by fmpy; the table it makes (symbol, ``argtypes``,
+    ``restype``, ``argnames`` of every function, in fmpy's order) binds the first object of
+    every other library; an object whose library is already bound for the class (its handle
+    the same: ``dlopen`` of a loaded path returns it) takes that ``CDLL`` and its functions,
+    and ``freeLibrary`` gives them back (the entry goes with the last object, before the
+    library is closed, so a library loaded again later is bound afresh). The objects behave
+    as ``base`` in every other respect, and as ``base`` entirely when fmpy binds its
+    functions in another way (an older fmpy).
+
+    Keeps the class name: fmpy chooses the ``fmi2`` / ``fmi3`` prefix from it.
+    """
+    cls = _FAST_CLASSES.get(base)
+    if cls is not None:
+        return cls
+    own = getattr(base, "_loadFunctions", None)
+    free = getattr(base, "freeLibrary", None)
+
+    def bind(self: Any, functions: dict[str, Any]) -> None:
+        table = _BINDINGS.get(base)
+        if table is None:
+            assert own is not None
+            own(self)
+            if functions:
+                _BINDINGS[base] = tuple(
+                    (name, f.__name__, getattr(f, "argnames", None), f.argtypes, f.restype)
+                    for name, f in functions.items()
+                )
+            return
+        dll = self.dll
+        for name, symbol, argnames, argtypes, restype in table:
+            f = getattr(dll, symbol)  # a missing symbol raises here, as in fmpy's loop
+            f.argnames = argnames
+            f.argtypes = argtypes
+            f.restype = restype
+            functions[name] = f
+
+    def _loadFunctions(self: Any) -> None:
+        functions = getattr(self, "_functions", None)
+        dll = self.dll
+        path, handle = getattr(dll, "_name", None), getattr(dll, "_handle", None)
+        if not isinstance(functions, dict) or functions or not isinstance(path, str) or handle is None:
+            assert own is not None
+            own(self)
+            return
+        key = (base, path)
+        with _LIBRARIES_LOCK:
+            shared = _LIBRARIES.get(key)
+            if shared is not None and shared.dll._handle == handle:
+                self.dll = shared.dll
+                functions.update(shared.functions)
+                shared.users += 1
+                self._vib_library = key
+                return
+            bind(self, functions)
+            _LIBRARIES[key] = _Library(dll, dict(functions), 1)
+            self._vib_library = key
+
+    def freeLibrary(self: Any) -> None:
+        key = self.__dict__.pop("_vib_library", None)
+        if key is not None:
+            with _LIBRARIES_LOCK:
+                shared = _LIBRARIES.get(key)
+                if shared is not None and shared.dll is self.dll:
+                    shared.users -= 1
+                    if shared.users <= 0:
+                        del _LIBRARIES[key]
+        assert free is not None
+        free(self)
+
+    namespace: dict[str, Any] = {"__module__": __name__, "__doc__": base.__doc__}
+    if own is not None and free is not None:
+        namespace["_loadFunctions"] = _loadFunctions
+        namespace["freeLibrary"] = freeLibrary
+    cls = type(base.__name__, (base,), namespace)
+    _FAST_CLASSES[base] = cls
+    return cls
 
 
 class _FMUPort:
