@@ -195,7 +195,7 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
     no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd",
-    use_dictionary=False)``,
+    use_dictionary=False, column_encoding=<BYTE_STREAM_SPLIT for each float column>)``,
     for number columns of every kind the run folders hold, schema metadata, many row pages
     and an empty table; and the fallback (the writer class not there) writes the same."""
     import numpy as np
@@ -205,28 +205,36 @@ def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     from vib import record
 
     rng = np.random.default_rng(7)
-    n = 70_000  # several data pages, a dictionary that stays under its limit
+    n = 70_000  # several data pages
     smooth = np.cumsum(rng.normal(size=n))
     tables = [
         pa.Table.from_arrays([record._arrow(np.arange(n) * 1e-3), record._arrow(smooth),
                               record._arrow(rng.integers(0, 50, n)), record._arrow(np.full(n, 270.0))],
                              names=["time", "a.x", "loop.iterations", "bus.residual"]
                              ).replace_schema_metadata({b"vib.units": b'{"a.x": "W"}', b"vib.schema": b"2"}),
-        pa.Table.from_arrays([record._arrow(rng.normal(size=300_000))], names=["time"]),  # dictionary overflows
+        pa.Table.from_arrays([record._arrow(rng.normal(size=300_000))], names=["time"]),
+        pa.Table.from_arrays([record._arrow(rng.integers(0, 9, 1000))], names=["x.iterations"]),  # no float column
         pa.Table.from_arrays([record._arrow(np.empty(0))], names=["time"]),
     ]  # fmt: skip
+    floats = [["time", "a.x", "bus.residual"], ["time"], [], ["time"]]
 
-    def public(table: pa.Table) -> bytes:
+    def public(table: pa.Table, float_columns: list[str]) -> bytes:
         sink = pa.BufferOutputStream()
-        pq.write_table(table, sink, compression="zstd", use_dictionary=False)
+        encoding = dict.fromkeys(float_columns, "BYTE_STREAM_SPLIT") or None
+        pq.write_table(table, sink, compression="zstd", use_dictionary=False, column_encoding=encoding)
         return bytes(sink.getvalue().to_pybytes())
 
-    for table in tables:
-        assert record._parquet_bytes(table) == public(table)
+    for table, float_columns in zip(tables, floats, strict=True):
+        assert record._parquet_bytes(table) == public(table, float_columns)
         assert pq.read_table(pa.BufferReader(record._parquet_bytes(table))).equals(table)
+    # the float columns are written BYTE_STREAM_SPLIT, the integer column as before
+    written = pq.ParquetFile(pa.BufferReader(record._parquet_bytes(tables[0]))).metadata.row_group(0)
+    encodings = {written.column(i).path_in_schema: written.column(i).encodings for i in range(written.num_columns)}
+    assert {c for c, e in encodings.items() if "BYTE_STREAM_SPLIT" in e} == {"time", "a.x", "bus.residual"}
+    assert "BYTE_STREAM_SPLIT" not in encodings["loop.iterations"]
     # a pyarrow without that class (pyarrow.parquet keeps its own reference to the real one)
     monkeypatch.setitem(sys.modules, "pyarrow._parquet", types.ModuleType("pyarrow._parquet"))
-    assert record._parquet_bytes(tables[0]) == public(tables[0])
+    assert record._parquet_bytes(tables[0]) == public(tables[0], floats[0])
 
 
 # ---------------------------------------------------------------------------------------

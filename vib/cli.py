@@ -345,6 +345,12 @@ def run_manifest_child(
     # this is a one-run process) and it runs as usual for the simulation and after it.
     enabled = gc.isenabled()
     gc.disable()
+    # pydantic looks for plugins when it builds its first validator: it reads the entry points
+    # of every installed distribution (6 ms here, more with a larger environment). vib's models
+    # use none, and this process is vib's own one-run child: it skips that search unless the
+    # user chose otherwise (the variable set, e.g. to a list of plugins to leave out). The
+    # validation and its errors are the same (a plugin only observes validations).
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         from vib.manifest import load_architecture
         from vib.record import check_run_folder, check_writable_folder, summary_model

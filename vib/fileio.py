@@ -58,6 +58,7 @@ def atomic_write(path: Path, write: Callable[[BinaryIO], object], *, executable:
         raise
 
 
-def atomic_write_bytes(path: Path, data: bytes, *, executable: bool = False) -> None:
-    """Write ``data`` to ``path`` atomically (see :func:`atomic_write`)."""
+def atomic_write_bytes(path: Path, data: bytes | memoryview, *, executable: bool = False) -> None:
+    """Write ``data`` (bytes, or a view of a buffer such as pyarrow's) to ``path`` atomically
+    (see :func:`atomic_write`)."""
     atomic_write(path, lambda f: f.write(data), executable=executable)

@@ -32,7 +32,6 @@ import numpy.typing as npt
 from vib.errors import Problem, UnitError, WiringError
 from vib.fmu import ModelInfo, VariableInfo, exchangeable, resolve_element
 from vib.manifest import Architecture, Integrator, split_ref
-from vib.roles import ROLES
 from vib.units import Unit, conversion, describe_dimensions, parse_unit, si_unit
 
 #: SI exponents (kg m s A K mol cd rad) of power and of mass flow
@@ -265,6 +264,9 @@ class _Builder:
             names = [n for n, x in info.variables.items() if x.causality in ("input", "output")]
             mapped = f" (mapped from '{var}')" if fmu_name != var else ""
             hint = _suggest(fmu_name, names)
+            # lazy: only this message needs the role data (6 ms of every run's start-up)
+            from vib.roles import ROLES
+
             role = ROLES.get(decl.role) if decl.role else None
             if not mapped and role is not None and var in {rv.name for rv in role.variables}:
                 # a role variable the supplier names otherwise: say how to map it

@@ -105,7 +105,10 @@ T = TypeVar("T")
 #: scipy's BLAS/LAPACK modules (the native kernel's linear algebra, vib.kernel) are loaded
 #: here, before a child's memory limit: loading scipy's OpenBLAS under a small address-space
 #: limit hangs in its thread start-up (tests/test_isolation.py's leaking-FMU case).
-_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu", "pyarrow.parquet", "pandas",
+#: vib.model_exchange and vib.roles are imported by the run's modules only when a run needs
+#: them (a model-exchange FMU, a role's error message): here every child has them at hand.
+_PRELOAD = ["vib._forkserver_preload", "vib.simulation", "vib.fmu", "vib.model_exchange", "vib.roles",
+            "pyarrow.parquet", "pandas",
             "scipy.linalg.cython_blas", "scipy.linalg.cython_lapack"]
 #: How long a child that has sent its result may take to exit [s].
 _EXIT_GRACE = 10.0

@@ -236,35 +236,88 @@ def write_run(
     import pyarrow as pa  # pyarrow only when a run is written or read
 
     out_dir = Path(out_dir)
-    model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
-    check_run_folder(out_dir, force=force)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     meta = ParquetMeta(
         schema_version=SCHEMA_VERSION,
         vib_version=__version__,
         units=dict(zip(result.columns, result.units, strict=True)),
         loops=list(result.loop_names),
     )
+    arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(_parquet_meta(meta))
-    atomic_write_bytes(out_dir / "timeseries.parquet", _parquet_bytes(table))
-    # per recorded point: Newton iterations and residual of every loop, node residuals
-    names = ["time"]
-    stats = [_arrow(result.time)]
-    for j, loop in enumerate(result.loop_names):
-        names += [f"{loop}.iterations", f"{loop}.residual"]
-        stats += [_arrow(result.loop_iterations[:, j]), _arrow(result.loop_residuals[:, j])]
-    for j, node in enumerate(result.node_names):
-        names.append(f"{node}.residual")
-        stats.append(_arrow(result.node_residuals[:, j]))
-    atomic_write_bytes(out_dir / "loops.parquet", _parquet_bytes(pa.Table.from_arrays(stats, names=names)))
+    # The time series is encoded in a thread (pyarrow's writer releases the GIL) while this one
+    # checks the summary and writes loops.parquet: 5 to 10 ms of a 10^5-step run's folder. Its
+    # file is written only once the summary has passed (nothing is written for a bad one).
+    series = _Encoding(table)
+    try:
+        model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
+        check_run_folder(out_dir, force=force)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        # per recorded point: Newton iterations and residual of every loop, node residuals
+        names = ["time"]
+        stats = [arrays[0]]
+        for j, loop in enumerate(result.loop_names):
+            names += [f"{loop}.iterations", f"{loop}.residual"]
+            stats += [_arrow(result.loop_iterations[:, j]), _arrow(result.loop_residuals[:, j])]
+        for j, node in enumerate(result.node_names):
+            names.append(f"{node}.residual")
+            stats.append(_arrow(result.node_residuals[:, j]))
+        loops = _parquet_buffer(pa.Table.from_arrays(stats, names=names))
+    finally:
+        encoded = series.result()  # also when the summary was refused: no thread is left behind
+    atomic_write_bytes(out_dir / "timeseries.parquet", memoryview(encoded))
+    atomic_write_bytes(out_dir / "loops.parquet", memoryview(loops))
     _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
 
 
+class _Encoding:
+    """:func:`_parquet_buffer` of a table, computed in a thread; :meth:`result` waits for it."""
+
+    def __init__(self, table: Any) -> None:
+        import threading
+
+        self._table = table
+        self._buffer: Any = None
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="vib-parquet", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            self._buffer = _parquet_buffer(self._table)
+        except BaseException as e:  # noqa: BLE001 - raised again by result(), in the caller's thread
+            self._error = e
+
+    def result(self) -> Any:
+        """The encoded file (a pyarrow buffer); the encoder's exception if it failed."""
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        return self._buffer
+
+
+#: The Parquet encoding of floating-point columns (every recorded signal, the time, the
+#: residuals): BYTE_STREAM_SPLIT, Parquet's encoding for floats (pyarrow, pandas, polars,
+#: DuckDB and Spark 3 read it), which puts the i-th byte of every value side by side so that
+#: zstd finds the slowly changing sign, exponent and high mantissa bytes of a signal. The
+#: 10^5-step VanDerPol chain's timeseries.parquet is 24 % smaller (3.6 against 4.7 MB) and
+#: encoded in 60 % of the time. Integer columns (loop iterations) keep the plain encoding:
+#: BYTE_STREAM_SPLIT of integers needs pyarrow >= 16 to write and to read.
+FLOAT_ENCODING = "BYTE_STREAM_SPLIT"
+
+
+def _column_encoding(table: Any) -> dict[str, str] | None:
+    """:data:`FLOAT_ENCODING` for every floating-point column of ``table`` (None: no such column)."""
+    import pyarrow as pa
+
+    floats = {f.name: FLOAT_ENCODING for f in table.schema if pa.types.is_floating(f.type)}
+    return floats or None
+
+
 def _parquet_bytes(table: Any) -> bytes:
     """``table`` as the bytes of ``pyarrow.parquet.write_table(table, sink, compression="zstd",
-    use_dictionary=False)``.
+    use_dictionary=False, column_encoding=<BYTE_STREAM_SPLIT for every float column>)``
+    (see :data:`FLOAT_ENCODING`).
 
     No dictionary encoding: the recorded signals are floats that rarely repeat, so the
     dictionary is built and then dropped page by page; without it the seed example's
@@ -274,29 +327,36 @@ def _parquet_bytes(table: Any) -> bytes:
     ``pyarrow.parquet`` is the Python layer over the writer of ``pyarrow._parquet``; importing
     it imports ``pyarrow.fs`` with its S3, GCS, Azure and HDFS modules and ``ssl`` (50 to 90 ms,
     more than the stepping of a 10^5-step chain), none of which writing into memory uses. This
-    calls that writer with exactly the arguments ``write_table`` passes it for these defaults
+    calls that writer with exactly the arguments ``write_table`` passes it for these options
     (``tests/test_startup.py`` compares the bytes with ``write_table``'s); when a pyarrow
     release renames them, it falls back to ``write_table``.
     """
+    return cast(bytes, _parquet_buffer(table).to_pybytes())
+
+
+def _parquet_buffer(table: Any) -> Any:
+    """:func:`_parquet_bytes` as a pyarrow buffer (written to a file without a copy)."""
     import pyarrow as pa
 
+    encoding = _column_encoding(table)
     sink = pa.BufferOutputStream()
     try:
         from pyarrow._parquet import ParquetWriter
 
         writer = ParquetWriter(sink, table.schema, version="2.6", compression="zstd", use_dictionary=False,
-                               write_statistics=True, writer_engine_version="V2", data_page_version="1.0")
+                               write_statistics=True, writer_engine_version="V2", data_page_version="1.0",
+                               column_encoding=encoding)  # fmt: skip
     except (ImportError, TypeError):
         import pyarrow.parquet as pq
 
         sink = pa.BufferOutputStream()
-        pq.write_table(table, sink, compression="zstd", use_dictionary=False)
+        pq.write_table(table, sink, compression="zstd", use_dictionary=False, column_encoding=encoding)
     else:
         try:
             writer.write_table(table, row_group_size=None)
         finally:
             writer.close()
-    return cast(bytes, sink.getvalue().to_pybytes())
+    return sink.getvalue()
 
 
 def _arrow(values: npt.NDArray[Any]) -> Any:

@@ -27,7 +27,6 @@ import numpy.typing as npt
 from vib.errors import ManifestError, NonFiniteValueError, ProfileError, TerminationRequested
 from vib.fmu import Component, FMUComponent
 from vib.graph import ComponentPlan, Exchange, Loop, ProfileBinding, WiredSystem
-from vib.model_exchange import IntegratorOptions, ModelExchangeComponent
 from vib.record import RunResult
 
 __all__ = [
@@ -161,6 +160,9 @@ class FMUFactory:
     def __call__(self, plan: ComponentPlan, exchanges: Sequence[Exchange]) -> Component:
         del exchanges  # ports are prepared per exchange by the engine
         if plan.interface == "me":
+            # lazy: only a run with a model-exchange FMU imports it
+            from vib.model_exchange import IntegratorOptions, ModelExchangeComponent
+
             options = IntegratorOptions(**plan.integrator.model_dump()) if plan.integrator is not None else None
             return ModelExchangeComponent(plan.name, plan.info, plan.parameters, options)
         return FMUComponent(plan.name, plan.info, plan.parameters)
