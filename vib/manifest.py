@@ -87,10 +87,7 @@ Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 Count = Annotated[int, Field(strict=True)]
 ParameterValue = Annotated[Scalar, AfterValidator(_finite_scalar)]
 
-# defer_build: a model's validator is built when it is first used (a manifest builds the file
-# model's, with every model inside it), not for each of these classes at import: the system,
-# point and body models are not built for a plain manifest, and no part twice (3 ms of vib run).
-_FROZEN = ConfigDict(extra="forbid", frozen=True, defer_build=True)
+_FROZEN = ConfigDict(extra="forbid", frozen=True)
 
 
 def split_ref(ref: str) -> tuple[str, str]:
@@ -225,7 +222,7 @@ class ComponentDecl(BaseModel):
 class NodeInput(BaseModel):
     """One summand of a node: ``gain * source``."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
     source: str = Field(alias="from")
     gain: Real = 1.0
 
@@ -243,7 +240,7 @@ class NodeDecl(BaseModel):
 class ConnectionDecl(BaseModel):
     """``target = gain * convert(source) + offset``: unit conversion first, then gain/offset."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True, defer_build=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
     source: str = Field(alias="from")
     target: str = Field(alias="to")
     gain: Real = 1.0
