@@ -88,6 +88,11 @@ Count = Annotated[int, Field(strict=True)]
 ParameterValue = Annotated[Scalar, AfterValidator(_finite_scalar)]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True)
+#: The file models that only some manifests validate (_Body is never validated itself; a
+#: point manifest, a system include) are built on first use, not at every import (2 ms of
+#: vib run's start-up). The models inside them are built at import: the digest of every
+#: architecture dumps them.
+_ON_FIRST_USE = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
 
 def split_ref(ref: str) -> tuple[str, str]:
@@ -293,7 +298,7 @@ class SystemInstance(BaseModel):
 class _Body(BaseModel):
     """What both manifests and system fragments may contain."""
 
-    model_config = _FROZEN
+    model_config = _ON_FIRST_USE
     components: dict[str, ComponentDecl] = Field(default_factory=dict)
     nodes: dict[str, NodeDecl] = Field(default_factory=dict)
     connections: tuple[Annotated[ConnectionDecl, BeforeValidator(_parse_arrow)], ...] = ()
@@ -307,6 +312,7 @@ class _Body(BaseModel):
 
 
 class _ManifestFile(_Body):
+    model_config = ConfigDict(defer_build=False)  # every manifest validates one: built at import
     name: str
     description: str = ""
     profile: str | None = None
@@ -318,7 +324,7 @@ class _ManifestFile(_Body):
 class _PointFile(BaseModel):
     """A manifest that fills the slots of a template manifest (a point of a design space)."""
 
-    model_config = _FROZEN
+    model_config = _ON_FIRST_USE
     name: str
     description: str = ""
     template: str = Field(description="manifest whose systems use '{slot}' as file")
