@@ -236,64 +236,30 @@ def write_run(
     import pyarrow as pa  # pyarrow only when a run is written or read
 
     out_dir = Path(out_dir)
+    model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
+    check_run_folder(out_dir, force=force)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     meta = ParquetMeta(
         schema_version=SCHEMA_VERSION,
         vib_version=__version__,
         units=dict(zip(result.columns, result.units, strict=True)),
         loops=list(result.loop_names),
     )
-    arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
     table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(_parquet_meta(meta))
-    # The time series is encoded in a thread (pyarrow's writer releases the GIL) while this one
-    # checks the summary and writes loops.parquet: 5 to 10 ms of a 10^5-step run's folder. Its
-    # file is written only once the summary has passed (nothing is written for a bad one).
-    series = _Encoding(table)
-    try:
-        model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
-        check_run_folder(out_dir, force=force)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        # per recorded point: Newton iterations and residual of every loop, node residuals
-        names = ["time"]
-        stats = [arrays[0]]
-        for j, loop in enumerate(result.loop_names):
-            names += [f"{loop}.iterations", f"{loop}.residual"]
-            stats += [_arrow(result.loop_iterations[:, j]), _arrow(result.loop_residuals[:, j])]
-        for j, node in enumerate(result.node_names):
-            names.append(f"{node}.residual")
-            stats.append(_arrow(result.node_residuals[:, j]))
-        loops = _parquet_buffer(pa.Table.from_arrays(stats, names=names))
-    finally:
-        encoded = series.result()  # also when the summary was refused: no thread is left behind
-    atomic_write_bytes(out_dir / "timeseries.parquet", memoryview(encoded))
-    atomic_write_bytes(out_dir / "loops.parquet", memoryview(loops))
+    atomic_write_bytes(out_dir / "timeseries.parquet", memoryview(_parquet_buffer(table)))
+    # per recorded point: Newton iterations and residual of every loop, node residuals
+    names = ["time"]
+    stats = [arrays[0]]
+    for j, loop in enumerate(result.loop_names):
+        names += [f"{loop}.iterations", f"{loop}.residual"]
+        stats += [_arrow(result.loop_iterations[:, j]), _arrow(result.loop_residuals[:, j])]
+    for j, node in enumerate(result.node_names):
+        names.append(f"{node}.residual")
+        stats.append(_arrow(result.node_residuals[:, j]))
+    atomic_write_bytes(out_dir / "loops.parquet", memoryview(_parquet_buffer(pa.Table.from_arrays(stats, names=names))))
     _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
-
-
-class _Encoding:
-    """:func:`_parquet_buffer` of a table, computed in a thread; :meth:`result` waits for it."""
-
-    def __init__(self, table: Any) -> None:
-        import threading
-
-        self._table = table
-        self._buffer: Any = None
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._run, name="vib-parquet", daemon=True)
-        self._thread.start()
-
-    def _run(self) -> None:
-        try:
-            self._buffer = _parquet_buffer(self._table)
-        except BaseException as e:  # noqa: BLE001 - raised again by result(), in the caller's thread
-            self._error = e
-
-    def result(self) -> Any:
-        """The encoded file (a pyarrow buffer); the encoder's exception if it failed."""
-        self._thread.join()
-        if self._error is not None:
-            raise self._error
-        return self._buffer
 
 
 #: The Parquet encoding of floating-point columns (every recorded signal, the time, the
