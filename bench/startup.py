@@ -27,6 +27,11 @@ Usage::
     python bench/startup.py --repeats 3
     python bench/startup.py --smoke     # 1 repeat, a 10^3-step chain, the chain as the study (CI)
     python bench/startup.py --run-only  # only python -c pass, the numpy + fmpy imports and vib run
+    python bench/startup.py --run-only --before ../main   # and vib run of another checkout, interleaved
+
+``--before DIR`` adds ``vib run`` of the checkout ``DIR`` (its ``vib`` first on ``PYTHONPATH``;
+the same interpreter, the same chain manifest and FMUs) to the cases, so that a change is
+measured against what it replaces in one interleaved run on a shared machine.
 """
 
 from __future__ import annotations
@@ -51,10 +56,10 @@ PY = sys.executable
 STEP = 1e-3
 
 
-def _env() -> dict[str, str]:
+def _env(root: Path = ROOT) -> dict[str, str]:
     env = dict(os.environ)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
-    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), *filter(None, [env.get("PYTHONPATH")])])
+    env["PYTHONPATH"] = os.pathsep.join([str(root), *filter(None, [env.get("PYTHONPATH")])])
     return env
 
 
@@ -103,6 +108,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--smoke", action="store_true", help="1 repeat, tiny sizes (CI)")
     parser.add_argument("--run-only", action="store_true",
                         help="only python -c pass, import numpy, fmpy and vib run of the chain")
+    parser.add_argument("--before", type=Path, default=None, metavar="DIR",
+                        help="also vib run of the checkout DIR (e.g. the main branch), interleaved")
     args = parser.parse_args(argv)
     repeats = 1 if args.smoke else args.repeats
     steps = 1000 if args.smoke else 100_000
@@ -134,6 +141,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         }
         if args.run_only:
             cases = {k: v for k, v in cases.items() if k in ("python -c pass", "import numpy, fmpy", "vib run (chain)")}
+        if args.before is not None:
+            cases["vib run (chain), --before"] = [*VIB, "run", str(manifest), "--out", str(folder / "run-before"),
+                                                  "--force"]  # fmt: skip
+            envs["vib run (chain), --before"] = _env(args.before.resolve())
         for name, argv_ in cases.items():  # warm the byte-code and page caches
             _wall(argv_, envs.get(name, env))
         times: dict[str, list[float]] = {k: [] for k in cases}
@@ -153,6 +164,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     run = t["vib run (chain)"]
     print(f"  {'vib run (chain)':<{width}}  {run * 1e3:7.0f} ms  {run / (stepping + base_run):5.2f}x (stepping + import numpy, fmpy)"
           "   (target <= 2)")  # fmt: skip
+    if args.before is not None:
+        before = t["vib run (chain), --before"]
+        print(f"  {'vib run (chain), --before':<{width}}  {before * 1e3:7.0f} ms  "
+              f"{before / (stepping + base_run):5.2f}x (stepping + import numpy, fmpy); this checkout takes "
+              f"{run / before:.3f} of its time ({args.before})")  # fmt: skip
     if args.run_only:
         return 0
     base_plan = t["import numpy, scipy, pandas, fmpy, pydantic"]
