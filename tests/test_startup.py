@@ -192,6 +192,31 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
     assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
 
 
+@pytest.mark.parametrize("preset", [None, "some_plugin"])
+def test_the_run_child_skips_the_pydantic_plugin_search_unless_told(build_env, tmp_path, preset: str | None) -> None:
+    """vib run's child tells pydantic it uses no plugins (no scan of every distribution's entry
+    points), unless PYDANTIC_DISABLE_PLUGINS is set already: the user's value is kept."""
+    manifest = tmp_path / "plain.yaml"
+    manifest.write_text(PLAIN_CHAIN)
+    code = (
+        "import json, os\n"
+        "from pathlib import Path\n"
+        "from vib.cli import run_manifest_child\n"
+        f"run_manifest_child(Path({str(manifest)!r}), None, Path({str(tmp_path / 'run')!r}), None, False,"
+        " (None, None, None), 'auto', False)\n"
+        "print(json.dumps(os.environ.get('PYDANTIC_DISABLE_PLUGINS')))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "PYDANTIC_DISABLE_PLUGINS"}
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")
+    if preset is not None:
+        env["PYDANTIC_DISABLE_PLUGINS"] = preset
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
+                          timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1]) == (preset or "__all__")
+    assert (tmp_path / "run" / "summary.json").is_file()
+
+
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
     no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd",
