@@ -345,6 +345,12 @@ def run_manifest_child(
     # this is a one-run process) and it runs as usual for the simulation and after it.
     enabled = gc.isenabled()
     gc.disable()
+    # pydantic looks for plugins when it builds its first validator: it reads the entry points
+    # of every installed distribution (6 ms here, more with a larger environment). vib's models
+    # use none, and this process is vib's own one-run child: it skips that search unless the
+    # user chose otherwise (the variable set, e.g. to a list of plugins to leave out). The
+    # validation and its errors are the same (a plugin only observes validations).
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
         from vib.manifest import load_architecture
         from vib.record import check_run_folder, check_writable_folder, summary_model
@@ -605,17 +611,20 @@ def add_ssp_parser(subparsers: Any) -> None:
     p.set_defaults(handler=_cmd_export_ssp)
 
 
-def _parser(command: str | None = None) -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="vib",
-        description="Virtual Iron Bird: co-simulate aircraft equipment FMUs and assess "
-        "their non-propulsive power and fuel cost.",
-    )
-    parser.add_argument("--version", action="version", version=f"vib {__version__}")
-    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+#: The help line of each built-in command in ``vib --help`` (the lazy ones: :data:`_LAZY_COMMANDS`).
+_COMMAND_HELP = {
+    "build-fmus": "compile the reference FMUs (FMI 2.0 and 3.0)",
+    "inspect": "print the variables and capabilities of an FMU",
+    "validate": "check a manifest against its FMUs and profile",
+    "run": "simulate one architecture and assess its power criteria",
+    "compare": "run and compare architectures x profiles (x parameter sets)",
+    "plot-profile": "plot a flight profile's channels with its phases",
+    "criteria": "recompute the power criteria of a saved run",
+}
 
-    p = sub.add_parser("build-fmus", help="compile the reference FMUs (FMI 2.0 and 3.0)")
+
+def _add_build_fmus_parser(sub: Any) -> None:
+    p = sub.add_parser("build-fmus", help=_COMMAND_HELP["build-fmus"])
     p.add_argument("names", nargs="*", help="components to build (default: all)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default: build/fmus)")
     p.add_argument(
@@ -623,8 +632,10 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
     )
     p.set_defaults(handler=_cmd_build_fmus)
 
+
+def _add_inspect_parser(sub: Any) -> None:
     p = sub.add_parser(
-        "inspect", help="print the variables and capabilities of an FMU",
+        "inspect", help=_COMMAND_HELP["inspect"],
         description="Print an FMU's interfaces, capabilities and variables (name, causality, type, "
         "unit, start, direct dependencies, aliases). FMU is a file, or the name of a reference FMU "
         "(as a manifest's fmu: accepts), built on first use.",
@@ -635,13 +646,17 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
                    help="FMI version of a reference FMU (default 2)")
     p.set_defaults(handler=_cmd_inspect)
 
-    p = sub.add_parser("validate", help="check a manifest against its FMUs and profile")
+
+def _add_validate_parser(sub: Any) -> None:
+    p = sub.add_parser("validate", help=_COMMAND_HELP["validate"])
     p.add_argument("manifest", type=Path, help="architecture manifest (YAML) or SSP file")
     p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.set_defaults(handler=_cmd_validate)
 
-    p = sub.add_parser("run", help="simulate one architecture and assess its power criteria")
+
+def _add_run_parser(sub: Any) -> None:
+    p = sub.add_parser("run", help=_COMMAND_HELP["run"])
     p.add_argument("manifest", type=Path, help="architecture manifest (YAML) or SSP file")
     p.add_argument("--profile", type=Path, default=None, help="profile instead of the manifest's")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
@@ -659,7 +674,9 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
                    help="stepping engine: native C kernel, the Python reference, or auto (default)")
     p.set_defaults(handler=_cmd_run)
 
-    p = sub.add_parser("compare", help="run and compare architectures x profiles (x parameter sets)")
+
+def _add_compare_parser(sub: Any) -> None:
+    p = sub.add_parser("compare", help=_COMMAND_HELP["compare"])
     p.add_argument("manifests", nargs="*", type=Path, help="architecture manifests")
     p.add_argument("--space", type=Path, default=None, help="design space: every feasible combination")
     p.add_argument("--profile", type=Path, action="append", help="profile (repeatable; default: each manifest's)")
@@ -692,7 +709,9 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
                    help="profiles generated by profiles/make_profiles.py from mission parameters")
     p.set_defaults(handler=_cmd_compare)
 
-    p = sub.add_parser("plot-profile", help="plot a flight profile's channels with its phases")
+
+def _add_plot_profile_parser(sub: Any) -> None:
+    p = sub.add_parser("plot-profile", help=_COMMAND_HELP["plot-profile"])
     p.add_argument("profile", type=Path, help="profile data file, sidecar or stem")
     p.add_argument("--out", type=Path, default=None,
                    help="PNG file or folder (default: <name>.png next to the profile's data file)")
@@ -700,19 +719,49 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="overwrite an existing PNG")
     p.set_defaults(handler=_cmd_plot_profile)
 
-    for name, (module, function, text) in _LAZY_COMMANDS.items():
-        if name == command:
-            getattr(importlib.import_module(module), function)(sub)
-        else:
-            sub.add_parser(name, help=text, add_help=False)
 
-    p = sub.add_parser("criteria", help="recompute the power criteria of a saved run")
+def _add_criteria_parser(sub: Any) -> None:
+    p = sub.add_parser("criteria", help=_COMMAND_HELP["criteria"])
     p.add_argument("run_dir", type=Path, help="run folder written by vib run or vib compare")
     p.add_argument("--window", type=_seconds, default=None, help="window T [s] for every probe")
     p.add_argument("--write", action="store_true", help="update the run's summary.json")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(handler=_cmd_criteria)
 
+
+def _parser(command: str | None = None) -> argparse.ArgumentParser:
+    """vib's parser; only ``command``'s subparser is built in full.
+
+    Every other command is listed with its help line alone (as ``vib --help`` shows it): the
+    full parsers of all commands took 7 ms to build (argparse makes a help formatter, which
+    asks the terminal its size, for every argument), most of a ``vib --help`` and more than a
+    third of what ``vib run``'s parent does before its child starts. ``command`` is the first
+    word that is not an option (:func:`main`); None or an unknown word builds none in full.
+    """
+    parser = _Parser(
+        prog="vib",
+        description="Virtual Iron Bird: co-simulate aircraft equipment FMUs and assess "
+        "their non-propulsive power and fuel cost.",
+    )
+    parser.add_argument("--version", action="version", version=f"vib {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    builtin: dict[str, Callable[[Any], None]] = {
+        "build-fmus": _add_build_fmus_parser, "inspect": _add_inspect_parser, "validate": _add_validate_parser,
+        "run": _add_run_parser, "compare": _add_compare_parser, "plot-profile": _add_plot_profile_parser,
+    }  # fmt: skip
+    commands: list[tuple[str, Callable[[Any], None] | tuple[str, str], str]] = [
+        *((name, add, _COMMAND_HELP[name]) for name, add in builtin.items()),
+        *((name, (module, function), text) for name, (module, function, text) in _LAZY_COMMANDS.items()),
+        ("criteria", _add_criteria_parser, _COMMAND_HELP["criteria"]),
+    ]
+    for name, add, text in commands:
+        if name != command:
+            sub.add_parser(name, help=text, add_help=False)
+        elif callable(add):
+            add(sub)
+        else:
+            getattr(importlib.import_module(add[0]), add[1])(sub)
     return parser
 
 
