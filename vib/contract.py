@@ -63,6 +63,13 @@ Interpolation = Literal["linear", "cubic"]
 Scalar = bool | int | float | str
 
 
+def _empty_list() -> list[str]:
+    """A new empty list: a list field's default factory. (``default_factory=list`` makes
+    pydantic parse ``list``'s text signature with ``inspect.signature``, whose first use
+    compiles the tokenizer's regular expressions: 3-7 ms of every ``vib run``.)"""
+    return []
+
+
 class _Model(BaseModel):
     # defer_build: a model's validator is built when it is first used, so a process builds
     # only what it validates (``vib run``: the summary and the Parquet metadata, not the
@@ -259,7 +266,7 @@ class RunSummary(_Model):
     run: RunStats
     units: dict[str, str] = Field(default_factory=dict, description="column -> SI unit")
     terminated: Termination | None = None
-    notes: list[str] = Field(default_factory=list)
+    notes: list[str] = Field(default_factory=_empty_list)
     provenance: Provenance
     # a study's run (vib.study.execute_run): its content address and where it came from
     run_id: str | None = None
@@ -277,7 +284,7 @@ class ParquetMeta(_Model):
     schema_version: int = Field(1, description="b'vib.schema'; absent in schema 1")
     vib_version: str | None = Field(None, description="b'vib.version': the vib that wrote it (absent in early folders)")
     units: dict[str, str] = Field(default_factory=dict, description="b'vib.units': column -> unit")
-    loops: list[str] = Field(default_factory=list, description="b'vib.loops': algebraic loop names")
+    loops: list[str] = Field(default_factory=_empty_list, description="b'vib.loops': algebraic loop names")
 
 
 # --- study folders ---------------------------------------------------------------------------
