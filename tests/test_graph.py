@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from fakes import FakeSpec, fake_info
@@ -166,3 +167,92 @@ connections:
     w = wired_from(tmp_path, text, {"act": ACT, "pump": PUMP})
     assert len(w.loops) == 1
     assert [w.slot_names[t] for t in w.loops[0].tear] == ["pump.Q_demand"]
+
+
+def fmi_calls(w) -> tuple[int, list[int]]:
+    """Set/get calls per point outside the loops, and per evaluation of each loop body."""
+    def calls(ex: Exchange) -> int:
+        return int(len(ex.set_slots) > 0) + int(len(ex.get_slots) > 0)
+    top = sum(calls(op) for op in (*w.schedule, *w.late) if isinstance(op, Exchange))
+    return top, [sum(calls(b) for b in lp.body if isinstance(b, Exchange)) for lp in w.loops]
+
+
+def test_outputs_read_only_after_a_loop_come_from_its_last_body_evaluation(tmp_path) -> None:
+    # g.P_shaft depends on g.I_load (a tear of the loop) but no loop variable depends on it:
+    # the unfused schedule reads it after the loop in a get of its own; the fused one in the
+    # body's exchange of g, whose last evaluation is at the solution
+    plain = wired_from(tmp_path, CHAIN, SPECS)
+    p = tmp_path / "a.yaml"
+    arch = load_architecture(p)
+    unfused = wire(arch, {n: fake_info(n, SPECS[arch.components[n].fmu]) for n in arch.components}, fuse=False)
+    g = [c.name for c in plain.components].index("g")
+
+    def g_exchanges(w):
+        return [op for op in w.schedule if isinstance(op, Exchange) and op.component == g]
+
+    assert [(op.set_vars, op.get_vars) for op in g_exchanges(unfused)] == [((), ("P_shaft",)), (("omega",), ("tau",))]
+    assert unfused.schedule.index(g_exchanges(unfused)[0]) == unfused.schedule.index(unfused.loops[0]) + 1
+    assert len(unfused.loops[0].after) == 0
+    # fused: the get-only exchange is gone, the one with a set (omega, computed after the
+    # loop) stays; the body's exchange of g reads V_bus and P_shaft in one call
+    assert [(op.set_vars, op.get_vars) for op in g_exchanges(plain)] == [(("omega",), ("tau",))]
+    body = [op for op in plain.loops[0].body if isinstance(op, Exchange) and op.component == g]
+    assert [(op.set_vars, op.get_vars) for op in body] == [(("I_load",), ("V_bus", "P_shaft"))]
+    assert [plain.slot_names[s] for s in plain.loops[0].after] == ["g.P_shaft"]
+    assert fmi_calls(plain) == (fmi_calls(unfused)[0] - 1, fmi_calls(unfused)[1])
+    # everything else is the same schedule
+    assert [type(op) for op in plain.schedule] == [type(op) for op in unfused.schedule if not (
+        isinstance(op, Exchange) and op.component == g and not len(op.set_slots))]
+
+
+def _ex(comp: int, sets: list[int], gets: list[int]) -> Exchange:
+    return Exchange(comp, np.array(sets, np.intp), tuple(f"u{s}" for s in sets),
+                    np.array(gets, np.intp), tuple(f"y{s}" for s in gets))
+
+
+def _tr(dst: int, src: int) -> Transfer:
+    return Transfer(np.array([dst], np.intp), np.array([src], np.intp), np.array([1.0]), np.array([0.0]))
+
+
+def _loop(body: list, tear: int = 0, update_src: int = 2) -> Loop:
+    return Loop("loop", ("x",), np.array([tear], np.intp), tuple(body), _tr(tear, update_src))
+
+
+def test_a_get_after_a_loop_is_fused_only_under_its_conditions() -> None:
+    from vib.graph import _fuse_post_loop_gets
+
+    # component 0 in the loop: tear slot 0 -> sets u0, reads y2 (the loop's) and, after the
+    # loop, y3 and y4; component 1 outside the loop
+    def body() -> list:
+        return [_ex(0, [0], [2])]
+
+    def fused(ops: list) -> list:
+        out = _fuse_post_loop_gets(ops)
+        lp = out[0]
+        assert isinstance(lp, Loop)
+        return [tuple(int(s) for s in lp.body[0].get_slots), tuple(int(s) for s in lp.after), len(out)]
+
+    # fused: a get-only exchange of a body component, nothing in between touches its slots
+    assert fused([_loop(body()), _ex(0, [], [3, 4]), _tr(10, 3)]) == [(2, 3, 4), (3, 4), 2]
+    # fused past operations that do not touch its slots; transfers it separated rejoined
+    assert fused([_loop(body()), _tr(10, 2), _ex(1, [11], [12]), _ex(0, [], [3])]) == [(2, 3), (3,), 3]
+    rejoined = _fuse_post_loop_gets([_loop(body()), _tr(10, 2), _ex(0, [], [3]), _tr(11, 2)])
+    assert len(rejoined) == 2
+    assert isinstance(rejoined[1], Transfer)
+    assert rejoined[1].dst.tolist() == [10, 11]
+    # kept: it sets an input (computed after the loop, the component changes state)
+    assert fused([_loop(body()), _ex(0, [5], [3])]) == [(2,), (), 2]
+    # kept: another exchange of its component in between
+    assert fused([_loop(body()), _ex(0, [5], [6]), _ex(0, [], [3])]) == [(2,), (), 3]
+    # kept: something in between reads (saw the previous point's value) or writes a slot it reads
+    assert fused([_loop(body()), _tr(10, 3), _ex(0, [], [3])]) == [(2,), (), 3]
+    assert fused([_loop(body()), _tr(3, 10), _ex(0, [], [3])]) == [(2,), (), 3]
+    # kept: the loop reads it (the body, the update) or writes it
+    assert fused([_loop([*body(), _tr(7, 3)]), _ex(0, [], [3])]) == [(2,), (), 2]
+    assert fused([_loop(body(), update_src=3), _ex(0, [], [3])]) == [(2,), (), 2]
+    # kept: after the next loop, or its component not in the loop
+    assert fused([_loop(body()), _loop([_ex(1, [20], [21])], tear=20, update_src=21), _ex(0, [], [3])]) == [(2,), (), 3]
+    assert fused([_loop(body()), _ex(1, [], [3])]) == [(2,), (), 2]
+    # with two exchanges of the component in the body: fused into the last one
+    two = _fuse_post_loop_gets([_loop([_ex(0, [0], [2]), _tr(8, 2), _ex(0, [8], [9])]), _ex(0, [], [3])])
+    assert [tuple(int(s) for s in b.get_slots) for b in two[0].body if isinstance(b, Exchange)] == [(2,), (9, 3)]

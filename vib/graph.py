@@ -102,6 +102,25 @@ class Loop:
     tear: IntArray
     body: tuple[Exchange | Transfer | NodeSum, ...]
     update: Transfer
+    #: output slots the body's exchanges read only for the operations after the loop (see
+    #: :func:`_fuse_post_loop_gets`): nothing in the loop reads them, and only their values
+    #: at the final iterate (the solution) are looked at
+    after: IntArray = field(default_factory=lambda: np.empty(0, dtype=np.intp))
+
+    def residual_values(self, values: FloatArray) -> FloatArray:
+        """``values`` as the non-finite check of a residual evaluation sees them.
+
+        The slots in :attr:`after` hold, at an intermediate iterate, values of that iterate
+        where the schedule with a separate exchange after the loop held those of the previous
+        point: they are set to 0 in a copy, so that a NaN/inf of a residual names the same
+        signals as it did, and an output no loop variable depends on neither causes nor
+        hides the report (its value at the solution is checked with the communication point).
+        """
+        if not len(self.after):
+            return values
+        out = values.copy()
+        out[self.after] = 0.0
+        return out
 
 
 Op = Exchange | Transfer | NodeSum | Loop
@@ -817,6 +836,116 @@ class _Builder:
         return Loop(name, names, np.array(tear_sorted, np.intp), tuple(body), update)
 
 
+def _reads(op: Op) -> set[int]:
+    """Slots an operation reads (a loop: its body's and its update's)."""
+    if isinstance(op, Exchange):
+        return {int(s) for s in op.set_slots}
+    if isinstance(op, Loop):
+        out = {int(s) for s in op.update.src}
+        for b in op.body:
+            out |= _reads(b)
+        return out
+    return {int(s) for s in op.src}
+
+
+def _writes(op: Op) -> set[int]:
+    """Slots an operation writes (a loop: its tear slots and its body's)."""
+    if isinstance(op, Exchange):
+        return {int(s) for s in op.get_slots}
+    if isinstance(op, Transfer):
+        return {int(s) for s in op.dst}
+    if isinstance(op, NodeSum):
+        return {op.dst}
+    out = {int(s) for s in op.tear}
+    for b in op.body:
+        out |= _writes(b)
+    return out
+
+
+def _fuse_post_loop_gets(ops: Sequence[Op]) -> list[Op]:
+    """Read a loop component's outputs for after the loop in its last exchange of the body.
+
+    The schedule reads, after a loop, the outputs of the loop's components that the loop
+    does not need (a pump's shaft power, an actuator's hydraulic power, a load's electric
+    power) in an exchange of their own: a get without sets, one FMI call per component and
+    point. Each loop solve ends with a body evaluation at the solution (Newton's method: the
+    residual at the final iterate is the last evaluation, also when the guess converges at
+    once; the scipy methods: one evaluation at their result), so the body's last exchange
+    of that component leaves it with the inputs the separate get sees. Reading those
+    outputs in that exchange too (one call with more value references; a get after the
+    sets of the same call, which FMI 2 and 3 allow in every state the body's exchange runs
+    in) leaves their values after the loop the same bits, and the separate call goes.
+
+    A get-only exchange P after loop L is fused into the last exchange B of its component
+    in L's body when
+
+    1. P sets nothing (its component's inputs are the ones B set at the solution);
+    2. P comes before the next loop, and no exchange of its component lies between L and P
+       (the component is called in no other way between B's last call and P);
+    3. no operation between L and P reads or writes a slot P reads (they saw the value of
+       the previous point before and would see the new one), and no operation of L (body,
+       update, tear) does: the values read at intermediate iterates are used by nothing,
+       so every value the loop and the operations up to P compute stays the same.
+
+    Non-finite values: an exchange flags what it reads (the kernel's ``maybe_nonfinite``),
+    and the communication point's check of every slot sees the fused slots with their
+    values at the solution, the same bits as before, so it reports the same signals; an
+    intermediate iterate's NaN in a fused slot only makes the kernel run that exact check.
+    The residual check, which names the non-finite signals when a residual is NaN/inf,
+    leaves the fused slots out (:meth:`Loop.residual_values`), as they held the previous
+    point's finite values there before; hence 2.'s "before the next loop", so that at any
+    later loop's residual every fused slot of an earlier loop already holds its new value,
+    as it did. FMI errors: the fused values are read at every iterate, so an FMU that
+    refuses the get of one of them at an intermediate iterate fails there (it would have
+    failed at the solution's get otherwise).
+    """
+    out = list(ops)
+    i = 0
+    while i < len(out):
+        loop = out[i]
+        if not isinstance(loop, Loop):
+            i += 1
+            continue
+        body = list(loop.body)
+        last = {b.component: n for n, b in enumerate(body) if isinstance(b, Exchange)}
+        in_loop = _reads(loop) | _writes(loop)
+        between_reads: set[int] = set()
+        between_writes: set[int] = set()
+        called: set[int] = set()
+        fused: list[int] = []
+        j = i + 1
+        while j < len(out) and not isinstance(out[j], Loop):
+            op = out[j]
+            if isinstance(op, Exchange):
+                gets = {int(s) for s in op.get_slots}
+                if (op.component in last and op.component not in called and not len(op.set_slots)
+                        and not gets & (in_loop | between_reads | between_writes)):
+                    b = body[last[op.component]]
+                    assert isinstance(b, Exchange)
+                    body[last[op.component]] = Exchange(
+                        b.component, b.set_slots, b.set_vars,
+                        np.concatenate([b.get_slots, op.get_slots]), b.get_vars + op.get_vars,
+                    )
+                    fused += [int(s) for s in op.get_slots]
+                    in_loop |= gets
+                    called.add(op.component)
+                    del out[j]
+                    continue
+                called.add(op.component)
+            between_reads |= _reads(op)
+            between_writes |= _writes(op)
+            j += 1
+        if fused:
+            out[i] = Loop(loop.name, loop.variables, loop.tear, tuple(body), loop.update,
+                          np.concatenate([loop.after, np.array(fused, dtype=np.intp)]))
+        i += 1
+    # transfers that became neighbours are merged as the schedule merges them
+    merged: list[Op] = []
+    for op in out:
+        _append(merged, op)
+    return merged
+
+
 def _append(ops: list[Any], op: object) -> None:
     """Append, merging consecutive transfers into one vectorised transfer."""
     if isinstance(op, Transfer) and ops and isinstance(ops[-1], Transfer):
@@ -937,7 +1066,8 @@ def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: C
 
 
 def wire(
-    arch: Architecture, infos: Mapping[str, ModelInfo], profile: ProfileLike | None = None
+    arch: Architecture, infos: Mapping[str, ModelInfo], profile: ProfileLike | None = None,
+    *, fuse: bool = True,
 ) -> WiredSystem:
     """Check an architecture against its FMUs and build the schedule.
 
@@ -949,6 +1079,11 @@ def wire(
         Model information per component name.
     profile
         The flight profile, to check channel names, units and smoothness of bindings.
+    fuse
+        Read the outputs of a loop's components that only the operations after the loop
+        use in the loop body's exchanges (:func:`_fuse_post_loop_gets`; the same values,
+        fewer FMI calls). False keeps an exchange of their own after the loop: the
+        schedule to compare against.
 
     Raises
     ------
@@ -981,6 +1116,9 @@ def wire(
     if b.problems:
         raise WiringError(b.problems)
     ops, late, loops = b.schedule()
+    if fuse:
+        ops = _fuse_post_loop_gets(ops)
+        loops = [op for op in ops if isinstance(op, Loop)]
     node_targets: dict[str, list[tuple[int, float, float]]] = {n: [] for n in arch.nodes}
     for d, (s, a, off) in b.in_source.items():
         name = b.slot_names[s]

@@ -1073,7 +1073,10 @@ def _raise(
             comp.check_terminated(t, grid.step)  # FMI 2: Discard + fmi2Terminated
         raise comp._fail(function, int(err.status))
     if code == _VK_NONFINITE:
-        check_finite(wired, values, t)
+        # err.loop: -1 for the point's check of every slot, else the loop whose residual was
+        # NaN/inf (checked as the Python path checks it)
+        li = int(err.loop)
+        check_finite(wired, values if li < 0 else wired.loops[li].residual_values(values), t)
         msg = f"internal error: the kernel reported a non-finite value at t={t} but none was found"
         raise AssertionError(msg)
     li = int(err.loop)

@@ -148,7 +148,8 @@ class _Runner:
         r = new - x
         if not np.all(np.isfinite(r)):
             # an FMU inside the loop produced NaN/inf: say which signal, not "no convergence"
-            check_finite(self.w, self.values, self.time)
+            # (the outputs read only for after the loop are not the loop's: left out)
+            check_finite(self.w, lp.residual_values(self.values), self.time)
         return r
 
     def _converged(self, r: FloatArray, x: FloatArray) -> bool:

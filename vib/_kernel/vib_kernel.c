@@ -118,7 +118,8 @@ typedef struct vk_error {
     int64_t component;  /* component index (FMU errors) */
     int64_t function;   /* VK_FN_* */
     int64_t status;     /* FMI status returned */
-    int64_t loop;       /* loop index (loop errors) */
+    int64_t loop;       /* loop index (loop errors; VK_NONFINITE: the loop whose residual
+                           was NaN/inf, -1: the check of every slot after the schedule) */
     int64_t iterations; /* Newton iterations done (loop errors) */
     double fmu_time;    /* VK_FMU_TERMINATE: the time the FMU reached (lastSuccessfulTime) */
 } vk_error;
@@ -400,6 +401,7 @@ static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, do
 
 typedef struct {
     int64_t n;
+    int64_t li;            /* loop index */
     const int64_t *tear;
     int64_t body_first, body_count;
     const int64_t *update; /* a TRANSFER op */
@@ -430,6 +432,7 @@ static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double 
         if (!isfinite(r[i])) {
             s->err.code = VK_NONFINITE;
             s->err.step = k;
+            s->err.loop = L->li; /* the residual's check (vib.graph.Loop.residual_values) */
             return VK_NONFINITE;
         }
     }
@@ -567,6 +570,7 @@ static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k) {
     double prev_norm = (double)INFINITY;
     double *w = s->work;
     L.n = n;
+    L.li = li;
     L.tear = s->idx + d[1];
     L.body_first = d[2];
     L.body_count = d[3];
@@ -722,6 +726,7 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
         if (s->maybe_nonfinite && !all_finite(s->values, s->n_slots)) {
             s->err.code = VK_NONFINITE;
             s->err.step = k;
+            s->err.loop = -1; /* the point's check, of every slot */
             return VK_NONFINITE;
         }
         if (flags & VK_FLAG_INIT) continue;
