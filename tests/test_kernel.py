@@ -797,3 +797,77 @@ def test_a_spline_evaluator_off_by_one_ulp_fails_the_self_check() -> None:
             cell[7 * stride + 2] = float(np.nextafter(cell[7 * stride + 2], np.inf))
 
     assert not kernel._self_check_bspline(off)
+
+
+# ---------------------------------------------------------------------------------------
+# outputs read after a loop, in the loop body (vib.graph._fuse_post_loop_gets)
+
+
+def unfused(wired: WiredSystem, profile: Any) -> WiredSystem:
+    return wire(wired.architecture, load_components(wired.architecture), profile, fuse=False)
+
+
+@FMI
+@pytest.mark.parametrize("profile", [BUS_PROFILE, STEPS_PROFILE], ids=["smooth", "steps"])
+def test_outputs_read_after_a_loop_in_its_body_are_bit_identical(tmp_path, build_dir, fmi: int, profile) -> None:
+    # the generator's P_el, P_loss, P_shaft, tau_shaft and the loads' P_el depend on the
+    # loop but the loop not on them: the fused schedule reads them in the body's exchanges
+    # (at every iterate, the last at the solution), the unfused one in a get after the loop
+    wired, grid = system(tmp_path, BUS, fmi, profile)
+    plain = unfused(wired, profile)
+    after = {wired.slot_names[s] for s in wired.loops[0].after}
+    assert after == {"gen.P_el", "gen.P_loss", "gen.P_shaft", "gen.tau_shaft", "a.P_el", "b.P_el"}
+    assert len(plain.loops[0].after) == 0
+    python, native = both(wired, grid, profile)
+    assert_identical(python, native)
+    plain_python, plain_native = both(plain, grid, profile)
+    assert_identical(plain_python, native)
+    assert_identical(plain_native, native)
+    # independently: P_el = V_bus I_load at the recorded (final) tear value, bit for bit
+    # (Generator's model.c, the same two IEEE operations; an earlier iterate's would differ)
+    current = native.signal("gen.I_load")
+    np.testing.assert_array_equal(native.signal("gen.P_el"), (270.0 - 0.0243 * current) * current)
+    assert native.loop_iterations.max() >= 1
+
+
+NONFINITE_LOOP = BUS.replace(
+    "  b: {fmu: ElectricLoad, fmi_version: FMI}",
+    "  b: {fmu: ElectricLoad, fmi_version: FMI, parameters: {k_Z: 1.0}}",
+).replace("unconnected: [omega]}", "unconnected: [omega], parameters: {V_ref: 540.0}}")
+
+
+@FMI
+def test_a_non_finite_residual_names_the_same_signals_with_fused_outputs(tmp_path, build_dir, fmi: int) -> None:
+    # from t = 0.5 s b demands 1e308 W as an impedance load at V = 2 V_nom: P_el = 4e308 W
+    # overflows to inf, and I_bus = P_el / V_bus, the bus and the residual with it. b.P_el
+    # (read in the body for after the loop) is inf at that iterate; the residual's report
+    # names the loop's signals, as the unfused schedule (b.P_el held the last point's value)
+    prof = AnalyticProfile({"pa": (lambda t: 1e3 + 0 * t, None, None),
+                            "pb": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e308), None, None)},
+                           units={"pa": "W", "pb": "W"})
+    wired, grid = system(tmp_path, NONFINITE_LOOP, fmi, prof)
+    assert "b.P_el" in {wired.slot_names[s] for s in wired.loops[0].after}
+    err = same_error(wired, grid, prof, NonFiniteValueError)
+    plain = same_error(unfused(wired, prof), grid, prof, NonFiniteValueError)
+    assert str(err) == str(plain)
+    assert str(err) == "b at t=0.500000 s: non-finite value(s): b.I_bus = inf, bus = inf"
+
+
+POINT_NONFINITE = BUS.replace("unconnected: [omega]}", "unconnected: [omega], parameters: {R_source: 0.0, k_loss: 1.0e10}}")
+
+
+@FMI
+def test_a_fused_output_non_finite_at_the_solution_is_reported_as_before(tmp_path, build_dir, fmi: int) -> None:
+    # V_bus = 270 V whatever the current (R_source = 0): from t = 0.5 s the loads draw
+    # 1e150 W each, the generator's P_el = 2e150 W is finite and P_loss = P_0 + k P_el^2
+    # (k = 1e10 /W) overflows, P_shaft and tau_shaft with it: outputs read in the body, inf
+    # at the solution (the loop converges: the current does not change V_bus)
+    prof = AnalyticProfile({"pa": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e150), None, None),
+                            "pb": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e150), None, None)},
+                           units={"pa": "W", "pb": "W"})
+    wired, grid = system(tmp_path, POINT_NONFINITE, fmi, prof)
+    err = same_error(wired, grid, prof, NonFiniteValueError)
+    plain = same_error(unfused(wired, prof), grid, prof, NonFiniteValueError)
+    assert str(err) == str(plain)
+    assert str(err) == ("gen at t=0.500000 s: non-finite value(s): gen.P_loss = inf, gen.P_shaft = inf, "
+                        "gen.tau_shaft = inf")

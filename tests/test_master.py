@@ -377,3 +377,82 @@ def test_profile_inputs_evaluate_each_channel_once() -> None:
     assert calls == [("m", 0), ("m", 1)]
     np.testing.assert_array_equal(out[:, 1], 2.0 * np.sin(t) + 1.0)
     np.testing.assert_array_equal(out[:, 2], np.cos(t))
+
+
+def run_both_schedules(tmp_path, text, specs, profile):
+    """The fused schedule (the default) and the one with a get of its own after each loop."""
+    arch = load_architecture(arch_file(tmp_path, text))
+    out = []
+    for fuse in (True, False):
+        factory = FakeFactory(specs)
+        wired = wire(arch, factory.infos(), profile, fuse=fuse)
+        out.append((simulate_wired(wired, profile, make_grid(wired, profile), factory=factory), factory, wired))
+    return out
+
+
+def test_outputs_read_after_a_loop_in_its_body_are_the_values_at_the_solution(tmp_path) -> None:
+    # gen.P depends on the tear gen.I, nothing in the loop on gen.P: read in the body's
+    # exchange of gen, its value after the loop is the one of the last evaluation, at the
+    # solution: exactly what a get after the loop reads, with one call less per point
+    prof = FakeProfile({"p1": (lambda t: 50e3 + 10e3 * t, None, None), "p2": (lambda t: 20e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    (res, f_fused, fused), (plain, f_plain, unfused) = run_both_schedules(
+        tmp_path, LOOP, {"gen": GEN, "l1": LOAD, "l2": LOAD}, prof)
+    assert [fused.slot_names[s] for s in fused.loops[0].after] == ["gen.P"]
+    assert len(unfused.loops[0].after) == 0
+    assert res.columns == plain.columns
+    np.testing.assert_array_equal(res.values, plain.values)
+    np.testing.assert_array_equal(res.loop_iterations, plain.loop_iterations)
+    np.testing.assert_array_equal(res.loop_residuals, plain.loop_residuals)
+    np.testing.assert_array_equal(res.node_residuals, plain.node_residuals)
+    # independently: P = (V0 - R I) I at the recorded (final) tear value I, the same IEEE
+    # operations as the fake's, so the same bits (an earlier iterate's I would differ)
+    current = res.signal("gen.I")
+    np.testing.assert_array_equal(res.signal("gen.P"), (270.0 - 0.1 * current) * current)
+    assert res.loop_iterations.max() >= 1
+    gen_gets = [[e for e in f.log if e[0] == "get" and e[1] == "gen"] for f in (f_fused, f_plain)]
+    points = len(res.time) + 1  # and the point in initialization mode
+    assert len(gen_gets[1]) - len(gen_gets[0]) == points  # the separate get of every point is gone
+    assert all(e[2] == ("V", "P") for e in gen_gets[0])
+
+
+def test_a_fused_output_non_finite_at_an_intermediate_iterate_only_is_no_error(tmp_path) -> None:
+    # gen.Q is inf at I = 0 exactly: the start guess of the tear gen.I at t = 0, never the
+    # solution. Read in the body, the first evaluation sees inf; the solution's value is
+    # finite, the run is the one of the unfused schedule
+    gen = FakeSpec(inputs=GEN.inputs, outputs={**GEN.outputs, "Q": ("W", ["I"])}, parameters=GEN.parameters,
+                   fn=lambda i, p, s, t: {**GEN.fn(i, p, s, t), "Q": math.inf if i["I"] == 0.0 else i["I"]})
+    prof = FakeProfile({"p1": (lambda t: 50e3 + 0 * t, None, None), "p2": (lambda t: 20e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    (res, factory, fused), (plain, _f, _w) = run_both_schedules(tmp_path, LOOP, {"gen": gen, "l1": LOAD, "l2": LOAD}, prof)
+    assert sorted(fused.slot_names[s] for s in fused.loops[0].after) == ["gen.P", "gen.Q"]
+    seen = [e[3][e[2].index("Q")] for e in factory.log if e[0] == "get" and e[1] == "gen"]
+    assert math.isinf(seen[0])
+    assert np.isfinite(res.signal("gen.Q")).all()
+    np.testing.assert_array_equal(res.values, plain.values)
+
+
+def test_a_non_finite_residual_names_the_same_signals_with_fused_outputs(tmp_path) -> None:
+    # from t = 0.5 s l2 draws an infinite current; its power P_el (not a loop variable,
+    # read in the body) is infinite too at that iterate. The residual's report names the
+    # loop's signals, as the unfused schedule, where P_el still held the last point's value
+    sick = FakeSpec(
+        inputs={"V": ("V", 270.0), "P_demand": ("W", 0.0)},
+        outputs={"I": ("A", None), "P_el": ("W", ["V", "P_demand"])},
+        fn=lambda i, p, s, t: {"I": math.inf if t >= 0.5 else i["P_demand"] / i["V"],
+                               "P_el": math.inf if t >= 0.5 else i["P_demand"]},
+    )
+    prof = FakeProfile({"p1": (lambda t: 5e3 + 0 * t, None, None), "p2": (lambda t: 1e3 + 0 * t, None, None)},
+                       units={"p1": "W", "p2": "W"})
+    arch = load_architecture(arch_file(tmp_path, LOOP.replace("stop: 2", "stop: 1")))
+    messages = []
+    for fuse in (True, False):
+        factory = FakeFactory({"gen": GEN, "l1": LOAD, "l2": sick})
+        wired = wire(arch, factory.infos(), prof, fuse=fuse)
+        assert ("l2.P_el" in [wired.slot_names[s] for s in wired.loops[0].after]) is fuse
+        with pytest.raises(NonFiniteValueError) as info:
+            simulate_wired(wired, prof, make_grid(wired, prof), factory=factory)
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+    assert "l2.I = inf" in messages[0]
+    assert "P_el" not in messages[0]
