@@ -456,3 +456,25 @@ def test_a_non_finite_residual_names_the_same_signals_with_fused_outputs(tmp_pat
     assert messages[0] == messages[1]
     assert "l2.I = inf" in messages[0]
     assert "P_el" not in messages[0]
+
+
+def test_a_node_nothing_feeds_is_zero_without_an_operation(tmp_path) -> None:
+    # the sum of no terms is +0.0, the slot's value from the start: no per-point NodeSum
+    from vib.graph import NodeSum
+
+    text = """\
+name: spare
+grid: {start: 0, stop: 1, step: 0.5}
+components:
+  b: {fmu: x}
+nodes:
+  spare: {domain: electric, inputs: []}
+connections:
+  - spare -> b.u
+"""
+    res, _f, wired = run(tmp_path, text, {"b": GAIN})
+    assert not [op for op in wired.schedule if isinstance(op, NodeSum)]
+    for name in ("spare", "b.u", "b.y"):
+        column = res.signal(name)
+        np.testing.assert_array_equal(column, 0.0)
+        assert not np.signbit(column).any()

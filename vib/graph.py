@@ -770,6 +770,10 @@ class _Builder:
             return Transfer(np.array([v], np.intp), np.array([s], np.intp), np.array([a]), np.array([b]))
         if v in self.node_src:
             srcs, coefs = self.node_src[v]
+            if not srcs:
+                # a node nothing feeds (a subsystem's bus with no user here) is 0 throughout:
+                # its slot starts at +0.0 (initial_value), the sum of no terms
+                return None
             return NodeSum(v, np.array(srcs, np.intp), np.array(coefs, np.float64))
         if v in self.owner:
             ci, _var, is_in = self.owner[v]
