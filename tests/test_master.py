@@ -478,3 +478,31 @@ connections:
         column = res.signal(name)
         np.testing.assert_array_equal(column, 0.0)
         assert not np.signbit(column).any()
+
+
+def test_a_node_of_one_input_is_a_transfer_with_the_sum_bits(tmp_path) -> None:
+    # 0.0 + g * x (the sum of one product) is g * x + 0.0: the same bits, -0.0 included
+    # (g * 0.0 = -0.0 for g < 0; plus +0.0 it is +0.0 either way)
+    from vib.graph import NodeSum, Transfer
+
+    text = """\
+name: one
+grid: {start: 0, stop: 1, step: 0.25}
+components:
+  b: {fmu: x}
+nodes:
+  single: {domain: electric, inputs: [{from: b.y, gain: -0.3}]}
+inputs:
+  - {channel: s, to: b.u}
+"""
+    prof = FakeProfile({"s": (lambda t: np.where(t < 0.5, 0.0, 1.0 / 3.0 + t), None, None)})
+    res, _f, wired = run(tmp_path, text, {"b": GAIN}, prof)
+    node = wired.slot("single")
+    assert not [op for op in wired.schedule if isinstance(op, NodeSum)]
+    assert [op for op in wired.schedule if isinstance(op, Transfer) and node in op.dst.tolist()]
+    y = res.signal("b.y")
+    expected = np.array([0.0 + (-0.3) * v for v in y])
+    np.testing.assert_array_equal(res.signal("single"), expected)
+    zeros = res.signal("single")[:2]
+    np.testing.assert_array_equal(zeros, 0.0)
+    assert not np.signbit(zeros).any()

@@ -774,6 +774,11 @@ class _Builder:
                 # a node nothing feeds (a subsystem's bus with no user here) is 0 throughout:
                 # its slot starts at +0.0 (initial_value), the sum of no terms
                 return None
+            if len(srcs) == 1:
+                # one term: 0.0 + coef * x (numpy's and the kernel's sum of one product) is
+                # coef * x + 0.0, a transfer, which merges with its neighbours
+                return Transfer(np.array([v], np.intp), np.array(srcs, np.intp), np.array(coefs, np.float64),
+                                np.zeros(1))
             return NodeSum(v, np.array(srcs, np.intp), np.array(coefs, np.float64))
         if v in self.owner:
             ci, _var, is_in = self.owner[v]
