@@ -11,9 +11,10 @@
  *          loads' V_bus <- gen.V_bus, loads' P_demand <- profile): Newton on the tear
  *          variable x = gen.I_load with vib's rules (forward-difference Jacobian,
  *          dx = 1.49e-8 max(1, |x|), kept while the residual halves, Broyden update,
- *          |r| <= atol + rtol max(|x|, |x + r|)). One residual: gen set I_load, get V_bus;
- *          every load set (P_demand, V_bus), get I_bus; then outside the loop gen get
- *          (P_el, P_loss, P_shaft, tau_shaft) and every load get P_el; then doStep.
+ *          |r| <= atol + rtol max(|x|, |x + r|)). One residual: gen set I_load, get
+ *          (V_bus, P_el, P_loss, P_shaft, tau_shaft); every load set (P_demand, V_bus), get
+ *          (I_bus, P_el) (vib's schedule reads the outputs needed only after the loop in the
+ *          body's exchanges: the last residual is at the solution); then doStep.
  *
  * The work vib does per point, and no more (option --bare: the profile precomputed before the
  * timed loop and nothing recorded, as before; kept for comparison):
@@ -155,11 +156,12 @@ static void step(Inst *in, double t, double h) {
 }
 
 /* value references (fmus/ElectricLoad/config.h, fmus/Generator/config.h) */
-static const unsigned L_P_DEMAND = 1, L_V_BUS = 2, L_P_EL = 3, L_I_BUS = 4;
-static const unsigned G_I_LOAD = 1, G_V_BUS = 3;
+static const unsigned L_P_DEMAND = 1;
+static const unsigned G_I_LOAD = 1;
 static const unsigned L_SET[2] = {1, 2};     /* P_demand, V_bus */
 static const unsigned L_GET[2] = {3, 4};     /* P_el, I_bus */
-static const unsigned G_AFTER[4] = {4, 5, 6, 7}; /* P_el, P_loss, P_shaft, tau_shaft */
+static const unsigned L_BODY[2] = {4, 3};    /* I_bus, P_el */
+static const unsigned G_BODY[5] = {3, 4, 5, 6, 7}; /* V_bus, P_el, P_loss, P_shaft, tau_shaft */
 
 typedef struct {
     Inst *gen, *loads;
@@ -167,21 +169,26 @@ typedef struct {
     const double *p; /* n_loads demands at this point */
     double v_bus;
     double *i_bus;   /* n_loads: each load's I_bus at the last residual */
+    double *p_el;    /* n_loads: each load's P_el at the last residual */
+    double gen_out[4]; /* the generator's P_el, P_loss, P_shaft, tau_shaft at the last residual */
     double sum;      /* the bus node at the last residual */
 } Bus;
 
 static double residual(Bus *b, double x) {
-    double sum = 0.0, in[2], out;
+    double sum = 0.0, in[2], out[5];
     int i;
     set(b->gen, &G_I_LOAD, 1, &x);
-    get(b->gen, &G_V_BUS, 1, &b->v_bus);
+    get(b->gen, G_BODY, 5, out);
+    b->v_bus = out[0];
+    memcpy(b->gen_out, out + 1, sizeof b->gen_out);
     for (i = 0; i < b->n_loads; i++) {
         in[0] = b->p[i];
         in[1] = b->v_bus;
         set(&b->loads[i], L_SET, 2, in);
-        get(&b->loads[i], &L_I_BUS, 1, &out);
-        b->i_bus[i] = out;
-        sum += out;
+        get(&b->loads[i], L_BODY, 2, out);
+        b->i_bus[i] = out[0];
+        b->p_el[i] = out[1];
+        sum += out[0];
     }
     b->sum = sum;
     return sum - x;
@@ -300,6 +307,7 @@ int main(int argc, char **argv) {
         bus.loads = inst;
         bus.n_loads = n_inst;
         bus.i_bus = i_bus;
+        bus.p_el = p_el;
         t0 = now();
         if (!bare) rec = result_rows(n_steps + 1, width);
         for (k = 0; k <= n_steps; k++) {
@@ -332,9 +340,8 @@ int main(int argc, char **argv) {
                 iterations++;
             }
             total_iterations += iterations;
-            get(&gen, G_AFTER, 4, out);
+            memcpy(out, bus.gen_out, sizeof out); /* read with the last residual, at the solution */
             checksum += out[0];
-            for (i = 0; i < n_inst; i++) get(&inst[i], &L_P_EL, 1, &p_el[i]);
             if (rec != NULL) {
                 row = rec + k * width;
                 row[0] = t;
@@ -365,7 +372,6 @@ int main(int argc, char **argv) {
         free(p_now);
         free(i_bus);
         free(p_el);
-        (void)L_V_BUS;
         printf("ns_per_fmu_step=%.3f mean_iterations=%.4f checksum=%.17g\n",
                1e9 * (t1 - t0) / ((double)(n_steps + 1) * (n_inst + 1)),
                total_iterations / (double)(n_steps + 1), checksum);
