@@ -24,11 +24,11 @@ ENGINE = FakeSpec(
 LOAD = FakeSpec(inputs={"V_bus": ("V", 270.0)}, outputs={"I_bus": ("A", None)})
 
 
-def wired_from(tmp_path: Path, text: str, specs: dict[str, FakeSpec]):
+def wired_from(tmp_path: Path, text: str, specs: dict[str, FakeSpec], **options: bool):
     p = tmp_path / "a.yaml"
     p.write_text(text)
     arch = load_architecture(p)
-    return wire(arch, {n: fake_info(n, specs[arch.components[n].fmu]) for n in arch.components})
+    return wire(arch, {n: fake_info(n, specs[arch.components[n].fmu]) for n in arch.components}, **options)
 
 
 SPECS = {"gen": GEN, "engine": ENGINE, "load": LOAD}
@@ -180,11 +180,13 @@ def fmi_calls(w) -> tuple[int, list[int]]:
 def test_outputs_read_only_after_a_loop_come_from_its_last_body_evaluation(tmp_path) -> None:
     # g.P_shaft depends on g.I_load (a tear of the loop) but no loop variable depends on it:
     # the unfused schedule reads it after the loop in a get of its own; the fused one in the
-    # body's exchange of g, whose last evaluation is at the solution
-    plain = wired_from(tmp_path, CHAIN, SPECS)
+    # body's exchange of g, whose last evaluation is at the solution (every output read:
+    # prune=False, so that g.tau, which nothing uses, is still read)
+    plain = wired_from(tmp_path, CHAIN, SPECS, prune=False)
     p = tmp_path / "a.yaml"
     arch = load_architecture(p)
-    unfused = wire(arch, {n: fake_info(n, SPECS[arch.components[n].fmu]) for n in arch.components}, fuse=False)
+    unfused = wire(arch, {n: fake_info(n, SPECS[arch.components[n].fmu]) for n in arch.components},
+                   fuse=False, prune=False)
     g = [c.name for c in plain.components].index("g")
 
     def g_exchanges(w):
@@ -256,3 +258,43 @@ def test_a_get_after_a_loop_is_fused_only_under_its_conditions() -> None:
     # with two exchanges of the component in the body: fused into the last one
     two = _fuse_post_loop_gets([_loop([_ex(0, [0], [2]), _tr(8, 2), _ex(0, [8], [9])]), _ex(0, [], [3])])
     assert [tuple(int(s) for s in b.get_slots) for b in two[0].body if isinstance(b, Exchange)] == [(2,), (9, 3)]
+
+
+PROBED = CHAIN + """\
+record: {signals: probes}
+probes:
+  shaft: {signal: g.P_shaft, domain: mechanical, window: 0.2}
+"""
+
+
+def _gets(w) -> set[str]:
+    names = set()
+    for op in (*w.schedule, *w.late):
+        for ex in (op.body if isinstance(op, Loop) else (op,)):
+            if isinstance(ex, Exchange):
+                names |= {f"{w.components[ex.component].name}.{v}" for v in ex.get_vars}
+    return names
+
+
+def test_outputs_nothing_uses_are_not_read_when_only_probes_are_recorded(tmp_path) -> None:
+    # g.tau and eng.mdot / eng.m feed nothing; with signals: probes they are not recorded
+    # either, so no exchange reads them; eng.omega_out feeds g.omega, g.P_shaft the engine
+    # and the probe, the loads' I_bus the bus, g.V_bus the loads: those stay
+    everything = wired_from(tmp_path, PROBED, SPECS, prune=False)
+    assert {"g.tau", "eng.mdot", "eng.m"} <= _gets(everything)
+    pruned = wired_from(tmp_path, PROBED, SPECS)
+    assert _gets(pruned) == _gets(everything) - {"g.tau", "eng.mdot", "eng.m"}
+    assert _gets(pruned) == {"eng.omega_out", "g.P_shaft", "g.V_bus", "l1.I_bus", "l2.I_bus"}
+    # an exchange left with sets only keeps them (g.omega is still set before doStep)
+    g = [c.name for c in pruned.components].index("g")
+    assert [(op.set_vars, op.get_vars) for op in pruned.schedule
+            if isinstance(op, Exchange) and op.component == g] == [(("omega",), ())]
+    # the engine's exchange that only read mdot and m is gone: it set nothing
+    eng = [c.name for c in pruned.components].index("eng")
+    assert [(op.set_vars, op.get_vars) for op in pruned.schedule
+            if isinstance(op, Exchange) and op.component == eng] == [((), ("omega_out",)), (("P_shaft",), ())]
+    assert fmi_calls(pruned)[0] < fmi_calls(everything)[0]
+    # recorded or listed in record.variables: read again
+    listed = wired_from(tmp_path, PROBED.replace("{signals: probes}", "{signals: probes, variables: [g.tau]}"), SPECS)
+    assert _gets(listed) == _gets(pruned) | {"g.tau"}
+    assert _gets(wired_from(tmp_path, CHAIN, SPECS)) == _gets(everything)  # signals: all (the default)

@@ -24,7 +24,7 @@ from fakes import FakeFactory, FakeSpec
 from vib import kernel
 from vib.errors import AlgebraicLoopError, FMUCallError, NonFiniteValueError, VibError
 from vib.fmu import FMUComponent
-from vib.graph import WiredSystem, wire
+from vib.graph import Exchange, WiredSystem, wire
 from vib.manifest import load_architecture
 from vib.engine import Grid, make_grid, simulate_wired
 from vib.record import RunResult
@@ -871,3 +871,57 @@ def test_a_fused_output_non_finite_at_the_solution_is_reported_as_before(tmp_pat
     assert str(err) == str(plain)
     assert str(err) == ("gen at t=0.500000 s: non-finite value(s): gen.P_loss = inf, gen.P_shaft = inf, "
                         "gen.tau_shaft = inf")
+
+
+def unpruned(wired: WiredSystem, profile: Any) -> WiredSystem:
+    return wire(wired.architecture, load_components(wired.architecture), profile, prune=False)
+
+
+PROBED_BUS = BUS + """\
+record: {signals: probes}
+probes:
+  el: {signal: gen.P_el, domain: electric, window: 0.2}
+"""
+
+
+@FMI
+@pytest.mark.parametrize("profile", [BUS_PROFILE, STEPS_PROFILE], ids=["smooth", "steps"])
+def test_outputs_nothing_uses_are_not_read_and_the_rest_keeps_its_bits(tmp_path, build_dir, fmi: int, profile) -> None:
+    # signals: probes records the probe gen.P_el and the bus; gen.P_loss, P_shaft,
+    # tau_shaft and the loads' P_el feed nothing and are not recorded: not read at all
+    wired, grid = system(tmp_path, PROBED_BUS, fmi, profile)
+    plain = unpruned(wired, profile)
+
+    def reads(w: WiredSystem) -> set[str]:
+        return {w.slot_names[int(s)] for lp in w.loops for b in lp.body if isinstance(b, Exchange) for s in b.get_slots}
+
+    assert reads(plain) - reads(wired) == {"gen.P_loss", "gen.P_shaft", "gen.tau_shaft", "a.P_el", "b.P_el"}
+    python, native = both(wired, grid, profile)
+    assert_identical(python, native)
+    plain_python, plain_native = both(plain, grid, profile)
+    assert_identical(plain_python, native)
+    assert_identical(plain_native, native)
+    assert native.columns == ("gen.P_el", "bus")
+    assert native.loop_iterations.max() >= 1
+
+
+@FMI
+def test_a_non_finite_output_nothing_reads_is_not_seen_when_only_probes_are_recorded(tmp_path, build_dir, fmi: int) -> None:
+    # gen.P_loss overflows from t = 0.5 s (see the test above with every signal recorded);
+    # with signals: probes nothing uses it, so it is not read and the run completes, while
+    # the schedule reading every output stops there, as vib did before (README: "With
+    # `record: {signals: probes}` an output that feeds nothing ... is not read at all")
+    prof = AnalyticProfile({"pa": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e150), None, None),
+                            "pb": (lambda t: np.where(t < 0.5 - 1e-9, 1e3, 1e150), None, None)},
+                           units={"pa": "W", "pb": "W"})
+    text = POINT_NONFINITE + "record: {signals: probes}\nprobes:\n  el: {signal: gen.P_el, domain: electric, window: 0.2}\n"
+    wired, grid = system(tmp_path, text, fmi, prof)
+    python, native = both(wired, grid, prof)
+    assert_identical(python, native)
+    assert np.isfinite(native.values).all() and native.time[-1] == grid.stop
+    err = same_error(unpruned(wired, prof), grid, prof, NonFiniteValueError)
+    assert "gen.P_loss = inf" in str(err)
+    # recorded: read, and the run stops as before
+    listed = text.replace("{signals: probes}", "{signals: probes, variables: [gen.P_loss]}")
+    wired, grid = system(tmp_path, listed, fmi, prof)
+    assert "gen.P_loss = inf" in str(same_error(wired, grid, prof, NonFiniteValueError))

@@ -957,6 +957,48 @@ def _fuse_post_loop_gets(ops: Sequence[Op]) -> list[Op]:
     return merged
 
 
+def _drop_unread_gets(ops: Sequence[Op], keep: set[int]) -> list[Op]:
+    """The schedule without the reads of outputs nothing uses.
+
+    The schedule reads every output of a component whose dependencies are known at its
+    exchange, also those that feed nothing: no connection, node, loop, transfer and no
+    recorded signal (probes, fuel signals and ``record.variables`` are recorded; with
+    ``record: {signals: all}`` every slot is, so nothing is dropped). ``keep`` is the slots
+    some operation reads plus the recorded ones; every other output is not read (a get has
+    no effect on an FMU's state in FMI 2 or 3, so every value read is the same bits), and
+    an exchange left with neither sets nor gets goes (neighbouring transfers merge as the
+    schedule merges them). Such a slot keeps its start value (0.0 for an output) for the
+    whole run; a NaN or infinity in it is then not reported, since vib does not read it.
+    """
+    out: list[Op] = []
+    for op in ops:
+        if isinstance(op, Exchange):
+            kept = _read_only(op, keep)
+            if kept is not None:
+                _append(out, kept)
+            continue
+        if isinstance(op, Loop):
+            body: list[Exchange | Transfer | NodeSum] = []
+            for b in op.body:
+                kept_b = _read_only(b, keep) if isinstance(b, Exchange) else b
+                if kept_b is not None:
+                    _append(body, kept_b)
+            after = op.after[np.isin(op.after, np.fromiter(keep, dtype=np.intp, count=len(keep)))]
+            op = Loop(op.name, op.variables, op.tear, tuple(body), op.update, after)
+        _append(out, op)
+    return out
+
+
+def _read_only(op: Exchange, keep: set[int]) -> Exchange | None:
+    """``op`` reading only the slots in ``keep``; None when it then sets and gets nothing."""
+    idx = [i for i, s in enumerate(op.get_slots) if int(s) in keep]
+    if len(idx) == len(op.get_slots):
+        return op
+    if not idx and not len(op.set_slots):
+        return None
+    return Exchange(op.component, op.set_slots, op.set_vars, op.get_slots[idx], tuple(op.get_vars[i] for i in idx))
+
+
 def _append(ops: list[Any], op: object) -> None:
     """Append, merging consecutive transfers into one vectorised transfer."""
     if isinstance(op, Transfer) and ops and isinstance(ops[-1], Transfer):
@@ -1078,7 +1120,7 @@ def _choose_tears(members: set[int], inner: Mapping[int, list[int]], tearable: C
 
 def wire(
     arch: Architecture, infos: Mapping[str, ModelInfo], profile: ProfileLike | None = None,
-    *, fuse: bool = True,
+    *, fuse: bool = True, prune: bool = True,
 ) -> WiredSystem:
     """Check an architecture against its FMUs and build the schedule.
 
@@ -1095,6 +1137,11 @@ def wire(
         use in the loop body's exchanges (:func:`_fuse_post_loop_gets`; the same values,
         fewer FMI calls). False keeps an exchange of their own after the loop: the
         schedule to compare against.
+    prune
+        Read only the outputs something uses: a connection, node, loop, probe, fuel signal
+        or the record (:func:`_drop_unread_gets`; the same values of everything vib uses,
+        fewer values and calls). False reads every output of every component at every
+        point: the schedule to compare against.
 
     Raises
     ------
@@ -1129,7 +1176,17 @@ def wire(
     ops, late, loops = b.schedule()
     if fuse:
         ops = _fuse_post_loop_gets(ops)
-        loops = [op for op in ops if isinstance(op, Loop)]
+    record_slots = (
+        np.arange(len(b.slot_names), dtype=np.intp)
+        if arch.record.signals == "all"
+        else np.array(sorted({s for s in wanted if s is not None} | {b.index[n] for n in arch.nodes}), dtype=np.intp)
+    )
+    if prune:
+        keep = {int(s) for s in record_slots}
+        for op in (*ops, *late):
+            keep |= _reads(op)
+        ops = _drop_unread_gets(ops, keep)
+    loops = [op for op in ops if isinstance(op, Loop)]
     node_targets: dict[str, list[tuple[int, float, float]]] = {n: [] for n in arch.nodes}
     for d, (s, a, off) in b.in_source.items():
         name = b.slot_names[s]
@@ -1150,11 +1207,7 @@ def wire(
         loops=tuple(loops),
         node_slots={n: b.index[n] for n in arch.nodes},
         node_targets={k: tuple(v) for k, v in node_targets.items()},
-        record_slots=(
-            np.arange(len(b.slot_names), dtype=np.intp)
-            if arch.record.signals == "all"
-            else np.array(sorted({s for s in wanted if s is not None} | {b.index[n] for n in arch.nodes}), dtype=np.intp)
-        ),
+        record_slots=record_slots,
         notes=tuple(b.notes),
         slot_si=tuple(_si_of(u, n) for u, n in zip(b.slot_unit_obj, b.slot_units, strict=True)),
         initial_values=tuple(b.initial_value(i) for i in range(len(b.slot_names))),

@@ -151,7 +151,8 @@ class Record(BaseModel):
     signals: Literal["all", "probes"] = Field(
         "all",
         description="'all': every exchanged input/output and node; 'probes': only the probes, "
-        "fuel signals, nodes and 'variables' (keeps mission-length results small)",
+        "fuel signals, nodes and 'variables' (keeps mission-length results small; an output "
+        "that feeds nothing and is not recorded is then not read from its FMU)",
     )
     variables: tuple[str, ...] = Field((), description="extra instance.variable to record")
 
