@@ -79,13 +79,13 @@ static Status setParameter(ModelInstance *comp, ValueReference vr, double *field
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     switch (vr) {
-        case vr_mdot_demand: M(mdot_demand) = value; return OK;
+        case vr_mdot_demand: vibInput(comp, &M(mdot_demand), value); return OK;
         case vr_flow_factor: return setParameter(comp, vr, &M(flow_factor), value, 0.0, 1, 2.0);
         case vr_trim_fraction: return setParameter(comp, vr, &M(trim_fraction), value, 0.0, 0, 1.0);
         case vr_cp_air: return setParameter(comp, vr, &M(cp_air), value, 0.0, 1, HUGE_VAL);
         case vr_T_bleed: return setParameter(comp, vr, &M(T_bleed), value, 0.0, 1, HUGE_VAL);
         case vr_dT_isa: return setParameter(comp, vr, &M(dT_isa), value, -100.0, 0, 100.0);
-        case vr_altitude: M(altitude) = value; return OK;
+        case vr_altitude: vibInput(comp, &M(altitude), value); return OK;
         case vr_mdot_bleed:
         case vr_P_pneu:
         case vr_mdot_trim:

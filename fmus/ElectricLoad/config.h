@@ -4,6 +4,10 @@
 
 #define MODEL_IDENTIFIER ElectricLoad
 #define INSTANTIATION_TOKEN "{0841ee42-2eea-46df-9f48-8b786d4836f7}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 typedef enum {
     vr_P_demand = 1,

@@ -52,8 +52,8 @@ Status getFloat64(ModelInstance *comp, ValueReference vr, double *value) {
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     switch (vr) {
-        case vr_P_demand: M(P_demand) = value; return OK; /* < 0: the load feeds the bus */
-        case vr_V_bus: M(V_bus) = value; return OK;      /* checked against V_min on use */
+        case vr_P_demand: vibInput(comp, &M(P_demand), value); return OK; /* < 0: the load feeds the bus */
+        case vr_V_bus: vibInput(comp, &M(V_bus), value); return OK;      /* checked against V_min on use */
         case vr_P_el: return refuseOutput(comp, vr, "P_el");
         case vr_I_bus: return refuseOutput(comp, vr, "I_bus");
         case vr_V_nom:

@@ -5,6 +5,10 @@
 
 #define MODEL_IDENTIFIER Engine
 #define INSTANTIATION_TOKEN "{b2fb0c25-5fa8-49cf-93ea-84ad125d012a}"
+/* setFloat64 stores the inputs through vibInput; doStep advances m_fuel_delta only,
+   which calculateValues does not read (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 typedef enum {
     vr_P_shaft = 1,

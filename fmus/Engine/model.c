@@ -133,7 +133,7 @@ static Status above(ModelInstance *comp, ValueReference vr, const char *name, do
 static Status setNonNegative(ModelInstance *comp, ValueReference vr, const char *name,
                              double value, const char *unit, double *slot) {
     Status status = atLeast(comp, vr, name, value, 0.0, unit);
-    if (status == OK) *slot = value;
+    if (status == OK) vibInput(comp, slot, value);
     return status;
 }
 
@@ -153,10 +153,10 @@ Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     Status status;
     switch (vr) {
         case vr_P_shaft:
-            M(P_shaft) = value; /* negative: power fed back into the shaft */
+            vibInput(comp, &M(P_shaft), value); /* negative: power fed back into the shaft */
             return OK;
         case vr_D_ram:
-            M(D_ram) = value; /* negative: net thrust recovered by the systems' exits */
+            vibInput(comp, &M(D_ram), value); /* negative: net thrust recovered by the systems' exits */
             return OK;
         case vr_mdot_bleed: return setNonNegative(comp, vr, "mdot_bleed", value, "kg/s", &M(mdot_bleed));
         case vr_mdot_fuel_base:

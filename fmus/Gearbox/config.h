@@ -4,6 +4,10 @@
 
 #define MODEL_IDENTIFIER Gearbox
 #define INSTANTIATION_TOKEN "{c7f955e1-cc62-4e9e-ad1b-e1d3d2e84195}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 typedef enum {
     vr_omega_in = 1,

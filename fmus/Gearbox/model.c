@@ -63,10 +63,10 @@ Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
                          (unsigned)vr, value);
                 return Error;
             }
-            M(omega_in) = value;
+            vibInput(comp, &M(omega_in), value);
             return OK;
         case vr_P_1: case vr_P_2: case vr_P_3: case vr_P_4:
-            M(P)[vr - vr_P_1] = value; /* negative: the machine returns power to the shaft */
+            vibInput(comp, &M(P)[vr - vr_P_1], value); /* negative: the machine returns power to the shaft */
             return OK;
         case vr_omega_1: case vr_omega_2: case vr_omega_3: case vr_omega_4:
             return refuseOutput(comp, vr, OMEGA_NAMES[vr - vr_omega_1]);

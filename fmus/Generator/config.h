@@ -4,6 +4,10 @@
 
 #define MODEL_IDENTIFIER Generator
 #define INSTANTIATION_TOKEN "{ecd8d3cb-3811-4d95-a739-3d305014e483}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 typedef enum {
     vr_I_load = 1,

@@ -82,8 +82,8 @@ static Status setParameter(ModelInstance *comp, ValueReference vr, const char *n
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     switch (vr) {
-        case vr_I_load: M(I_load) = value; return OK;
-        case vr_omega: M(omega) = value; return OK;
+        case vr_I_load: vibInput(comp, &M(I_load), value); return OK;
+        case vr_omega: vibInput(comp, &M(omega), value); return OK;
         case vr_V_bus: return refuseOutput(comp, vr, "V_bus");
         case vr_P_el: return refuseOutput(comp, vr, "P_el");
         case vr_P_loss: return refuseOutput(comp, vr, "P_loss");

@@ -4,6 +4,10 @@
 
 #define MODEL_IDENTIFIER HydraulicActuator
 #define INSTANTIATION_TOKEN "{6261c5fb-afe4-48cb-a05b-759e8d286aa7}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {

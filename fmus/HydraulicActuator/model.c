@@ -116,16 +116,32 @@ static Status setParameter(ModelInstance *comp, ValueReference vr, double *field
     return setParameterInRange(comp, vr, vrName(vr), vrUnit(vr), field, value, lo, lo_open, hi);
 }
 
-Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
-    if (vr != vr_p_sys) {
+/* A kinematic input (everything but p_sys): the kinematics are stale once its bits change. */
+static Status setKinematic(ModelInstance *comp, double *field, double value) {
+    if (vibInput(comp, field, value)) {
         M(kinematics_stale) = 1;
     }
+    return OK;
+}
+
+Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     switch (vr) {
-        case vr_phi: M(phi) = value; return OK;
-        case vr_phi_dot: M(phi_dot) = value; return OK;
-        case vr_phi_ddot: M(phi_ddot) = value; return OK;
-        case vr_tau_load: M(tau_load) = value; return OK;
-        case vr_p_sys: M(p_sys) = value; return OK;
+        case vr_phi: return setKinematic(comp, &M(phi), value);
+        case vr_phi_dot: return setKinematic(comp, &M(phi_dot), value);
+        case vr_phi_ddot: return setKinematic(comp, &M(phi_ddot), value);
+        case vr_tau_load: return setKinematic(comp, &M(tau_load), value);
+        case vr_p_sys: vibInput(comp, &M(p_sys), value); return OK;
+        default: break;
+    }
+    /* parameters (and refused outputs / unknowns): the kinematics are recomputed */
+    M(kinematics_stale) = 1;
+    switch (vr) {
+        case vr_phi:
+        case vr_phi_dot:
+        case vr_phi_ddot:
+        case vr_tau_load:
+        case vr_p_sys:
+            return OK; /* handled above */
         case vr_r_arm: return setParameter(comp, vr, &M(r_arm), value, 0.0, 1, HUGE_VAL);
         case vr_A_piston: return setParameter(comp, vr, &M(A_piston), value, 0.0, 1, HUGE_VAL);
         case vr_Q_leak_nom: return setParameter(comp, vr, &M(Q_leak_nom), value, 0.0, 0, HUGE_VAL);

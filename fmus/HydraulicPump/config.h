@@ -4,6 +4,10 @@
 
 #define MODEL_IDENTIFIER HydraulicPump
 #define INSTANTIATION_TOKEN "{a80b29a5-ef1e-4df0-b2af-fd8d68c30781}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {

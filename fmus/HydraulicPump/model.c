@@ -95,8 +95,8 @@ static Status setParameter(ModelInstance *comp, ValueReference vr, double *field
 
 Status setFloat64(ModelInstance *comp, ValueReference vr, double value) {
     switch (vr) {
-        case vr_Q_demand: M(Q_demand) = value; return OK;
-        case vr_omega: M(omega) = value; return OK;
+        case vr_Q_demand: vibInput(comp, &M(Q_demand), value); return OK;
+        case vr_omega: vibInput(comp, &M(omega), value); return OK;
         case vr_p_nom: return setParameter(comp, vr, &M(p_nom), value, 0.0, 1, HUGE_VAL);
         case vr_dp_droop: return setParameter(comp, vr, &M(dp_droop), value, 0.0, 0, HUGE_VAL);
         case vr_Q_rated: return setParameter(comp, vr, &M(Q_rated), value, 0.0, 1, HUGE_VAL);

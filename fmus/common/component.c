@@ -259,6 +259,9 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
     Status status = OK;
     Status s;
     size_t i;
+    /* in Step mode a model that tracks its inputs' changes marks the values dirty itself
+       (vibInput); else every stored value does */
+    const bool markAll = !VIB_SET_TRACKS_CHANGES || comp->mode != ModeStep;
     if (nvr > 0 && (vr == NULL || value == NULL)) {
         logError(comp, "value reference or value array is NULL");
         return Error;
@@ -279,7 +282,9 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
         if (status > Warning) {
             return status;
         }
-        comp->valuesDirty = true;
+        if (markAll) {
+            comp->valuesDirty = true;
+        }
     }
     return status;
 }
@@ -324,7 +329,9 @@ Status vibDoStep(ModelInstance *comp, double t, double h) {
     }
     comp->segmentSteps += 1;
     comp->time = comp->segmentStart + (double)comp->segmentSteps * h;
-    comp->valuesDirty = true;
+    if (!VIB_STEP_KEEPS_VALUES) {
+        comp->valuesDirty = true;
+    }
     return status;
 }
 

@@ -16,6 +16,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "config.h"
 
@@ -87,6 +88,25 @@ struct ModelInstance {
 /* Access a field of the instance's ModelData: M(P_shaft). */
 #define M(v) (comp->modelData.v)
 
+/* Optional declarations in config.h (both default to off, the conservative behaviour):
+ *   #define VIB_SET_TRACKS_CHANGES 1
+ *       setFloat64 stores every input through vibInput (below), which marks the values
+ *       dirty only when the stored bits change. In Step mode (where only inputs can be set:
+ *       parameters are fixed) a set of the value an input already holds then leaves the
+ *       outputs as they are, so the next get does not run calculateValues again for the same
+ *       inputs (the same operations on the same bits give the same bits). In the other modes
+ *       every set still marks the values dirty.
+ *   #define VIB_STEP_KEEPS_VALUES 1
+ *       doStep changes nothing calculateValues reads (no state it depends on; it never reads
+ *       the time), so the outputs computed for the inputs at t stay valid after the step and
+ *       the framework does not mark them dirty. */
+#ifndef VIB_SET_TRACKS_CHANGES
+#define VIB_SET_TRACKS_CHANGES 0
+#endif
+#ifndef VIB_STEP_KEEPS_VALUES
+#define VIB_STEP_KEEPS_VALUES 0
+#endif
+
 /* Log an error through the FMU's logger (always) and keep it as comp->lastError. */
 void logError(ModelInstance *comp, const char *fmt, ...) VIB_PRINTF(2, 3);
 
@@ -107,6 +127,20 @@ Status refuseUnknown(ModelInstance *comp, ValueReference vr);
 Status setParameterInRange(ModelInstance *comp, ValueReference vr, const char *name,
                            const char *unit, double *field, double value, double lo, int lo_open,
                            double hi);
+
+/* Store an input: *field = value; true (and the values marked dirty) when the bits changed.
+ * Bits, not ==: -0.0 == 0.0 but may give other results (1/x, atan2, copysign). */
+static inline bool vibInput(ModelInstance *comp, double *field, double value) {
+    uint64_t a, b;
+    memcpy(&a, field, sizeof a);
+    memcpy(&b, &value, sizeof b);
+    if (a == b) {
+        return false;
+    }
+    *field = value;
+    comp->valuesDirty = true;
+    return true;
+}
 
 /* ---- implemented by every fmus/<Name>/model.c -------------------------------------- */
 
