@@ -166,7 +166,8 @@ typedef struct vk_system {
     /* exchanges resolved by vk_prepare into a caller buffer of n_xops * vk_sizeof_xop() */
     int64_t n_xops;
     vk_xop *xops;
-    /* set when a value written at this point may be NaN or infinite (then checked exactly) */
+    /* unused (every value is checked at the end of each point, all_finite); kept so that
+       the layout stays the one vib/kernel.py mirrors */
     int64_t maybe_nonfinite;
     /* recording */
     int64_t n_rec;
@@ -204,13 +205,6 @@ VK_EXPORT int64_t vk_sizeof_system(void) { return (int64_t)sizeof(vk_system); }
 VK_EXPORT const char *vk_source_digest(void) { return VK_SOURCE_DIGEST; }
 VK_EXPORT int64_t vk_sizeof_xop(void) { return (int64_t)sizeof(vk_xop); }
 
-/* 1 when x is a NaN or an infinity (all exponent bits set), without a branch */
-static int64_t nonfinite(double x) {
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return (int64_t)((u & UINT64_C(0x7ff0000000000000)) == UINT64_C(0x7ff0000000000000));
-}
-
 static int consecutive(const int64_t *slots, int64_t n) {
     int64_t i;
     for (i = 1; i < n; i++) {
@@ -243,11 +237,13 @@ static int64_t fail_loop(vk_system *s, int64_t code, int64_t k, int64_t op, int6
 /* ---------------------------------------------------------------------------------------
  * elementary operations */
 
-static int64_t exchange(vk_system *s, const vk_xop *x, int64_t opi, int64_t k, double *buf) {
+/* One exchange (op): set the inputs, get the outputs. A NaN or an infinity got is not looked
+   for here: the end of the point checks every value (vk_run). */
+static int64_t exchange(vk_system *s, const vk_xop *x, const int64_t *op, int64_t k,
+                        double *buf) {
     double *values = s->values;
-    int64_t i, bad = 0;
+    int64_t i;
     int status;
-    if (s->track) s->track->instance = x->comp;
     if (x->n_set > 0) {
         const double *in = x->set_src;
         if (in == NULL) {
@@ -260,7 +256,10 @@ static int64_t exchange(vk_system *s, const vk_xop *x, int64_t opi, int64_t k, d
             status = ((vk_fmi3_set_float64 *)x->set_fn)(x->inst, x->set_vr, (size_t)x->n_set, in,
                                                         (size_t)x->n_set);
         }
-        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, x->comp, VK_FN_SET, status);
+        if (status > 1) {
+            return fail_fmu(s, VK_FMU_STATUS, k, (op - s->ops) / VK_OP_WIDTH, x->comp, VK_FN_SET,
+                            status);
+        }
     }
     if (x->n_get > 0) {
         double *out = x->get_dst != NULL ? x->get_dst : buf;
@@ -270,12 +269,13 @@ static int64_t exchange(vk_system *s, const vk_xop *x, int64_t opi, int64_t k, d
             status = ((vk_fmi3_get_float64 *)x->get_fn)(x->inst, x->get_vr, (size_t)x->n_get, out,
                                                         (size_t)x->n_get);
         }
-        if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, opi, x->comp, VK_FN_GET, status);
-        for (i = 0; i < x->n_get; i++) bad |= nonfinite(out[i]);
+        if (status > 1) {
+            return fail_fmu(s, VK_FMU_STATUS, k, (op - s->ops) / VK_OP_WIDTH, x->comp, VK_FN_GET,
+                            status);
+        }
         if (x->get_dst == NULL) {
             for (i = 0; i < x->n_get; i++) values[x->get_slots[i]] = buf[i];
         }
-        s->maybe_nonfinite |= bad;
     }
     return VK_OK;
 }
@@ -313,25 +313,18 @@ VK_EXPORT void vk_prepare(vk_system *s) {
 }
 
 /* values[dst] = a * values[src] + b, all right-hand sides first (numpy semantics) */
-static void transfer(vk_system *s, const int64_t *op, double *buf) {
+static void transfer(double *values, const int64_t *idx, const double *coef, const int64_t *op,
+                     double *buf) {
     const int64_t n = op[1];
-    const int64_t *dst = s->idx + op[2], *src = s->idx + op[3];
-    const double *a = s->coef + op[4], *b = a + n;
-    double *values = s->values;
+    const int64_t *dst = idx + op[2], *src = idx + op[3];
+    const double *a = coef + op[4], *b = a + n;
     int64_t i;
-    int64_t bad = 0;
     if (n == 1) {
-        const double v = a[0] * values[src[0]] + b[0];
-        values[dst[0]] = v;
-        s->maybe_nonfinite |= nonfinite(v);
+        values[dst[0]] = a[0] * values[src[0]] + b[0];
         return;
     }
     for (i = 0; i < n; i++) buf[i] = a[i] * values[src[i]] + b[i];
-    for (i = 0; i < n; i++) {
-        values[dst[i]] = buf[i];
-        bad |= nonfinite(buf[i]);
-    }
-    s->maybe_nonfinite |= bad;
+    for (i = 0; i < n; i++) values[dst[i]] = buf[i];
 }
 
 /* float(x @ y) as numpy computes it: 0.0 + cblas_ddot(n, x, 1, y, 1) */
@@ -348,46 +341,56 @@ static double dot(const vk_system *s, int64_t n, const double *x, const double *
     return sum;
 }
 
-static void node_sum(vk_system *s, const int64_t *op, double *buf) {
+/* inline_max: the longest sum added up here (s->small_dot, or every length without ddot) */
+static void node_sum(const vk_system *s, double *values, const int64_t *idx,
+                     const double *coefs, int64_t inline_max, const int64_t *op, double *buf) {
     const int64_t n = op[3];
-    const int64_t *src = s->idx + op[2];
-    const double *coef = s->coef + op[4];
+    const int64_t *src = idx + op[2];
+    const double *coef = coefs + op[4];
     int64_t i;
     double v;
-    if (s->ddot == NULL || n <= s->small_dot) {
+    if (n <= inline_max) {
         /* dot()'s plain sum, reading the terms in place (no copy, no BLAS call) */
         v = 0.0;
-        for (i = 0; i < n; i++) v += coef[i] * s->values[src[i]];
-        s->values[op[1]] = v;
-        s->maybe_nonfinite |= nonfinite(v);
+        for (i = 0; i < n; i++) v += coef[i] * values[src[i]];
+        values[op[1]] = v;
         return;
     }
-    for (i = 0; i < n; i++) buf[i] = s->values[src[i]];
-    v = dot(s, n, coef, buf);
-    s->values[op[1]] = v;
-    s->maybe_nonfinite |= nonfinite(v);
+    for (i = 0; i < n; i++) buf[i] = values[src[i]];
+    values[op[1]] = dot(s, n, coef, buf);
 }
 
 static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
 
+/* Run ops [first, first + count). The pointers the loop needs are read once: the FMI calls
+   it makes could, as far as the compiler knows, change *s. */
 static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, double *buf) {
-    int64_t j;
-    for (j = first; j < first + count; j++) {
-        const int64_t *op = s->ops + j * VK_OP_WIDTH;
+    const int64_t *op = s->ops + first * VK_OP_WIDTH;
+    const int64_t *const end = op + count * VK_OP_WIDTH;
+    const vk_xop *const xops = s->xops;
+    vk_track *const track = s->track;
+    double *const values = s->values;
+    const int64_t *const idx = s->idx;
+    const double *const coef = s->coef;
+    const int64_t inline_max = s->ddot == NULL ? INT64_MAX : s->small_dot;
+    for (; op < end; op += VK_OP_WIDTH) {
         int64_t rc;
         switch (op[0]) {
-            case VK_OP_EXCHANGE:
-                rc = exchange(s, s->xops + op[6], j, k, buf);
+            case VK_OP_EXCHANGE: {
+                const vk_xop *x = xops + op[6];
+                if (track) track->instance = x->comp;
+                rc = exchange(s, x, op, k, buf);
                 if (rc != VK_OK) return rc;
                 break;
+            }
             case VK_OP_TRANSFER:
-                transfer(s, op, buf);
+                transfer(values, idx, coef, op, buf);
                 break;
             case VK_OP_NODESUM:
-                node_sum(s, op, buf);
+                node_sum(s, values, idx, coef, inline_max, op, buf);
                 break;
             default:
-                rc = solve_loop(s, op[1], j, k);
+                rc = solve_loop(s, op[1], (op - s->ops) / VK_OP_WIDTH, k);
                 if (rc != VK_OK) return rc;
                 break;
         }
@@ -414,10 +417,7 @@ static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double 
     const int64_t *src = s->idx + up[3];
     const double *a = s->coef + up[4], *b = a + up[1];
     int64_t i, rc;
-    for (i = 0; i < L->n; i++) {
-        s->values[L->tear[i]] = x[i];
-        s->maybe_nonfinite |= nonfinite(x[i]);
-    }
+    for (i = 0; i < L->n; i++) s->values[L->tear[i]] = x[i];
     rc = run_ops(s, L->body_first, L->body_count, k, L->buf);
     if (rc != VK_OK) return rc;
     for (i = 0; i < L->n; i++) {
@@ -636,58 +636,95 @@ static void record(vk_system *s) {
        signal that stays 0 throughout (a probe of an idle load, a fuel term that does not
        apply) leaves its column's pages untouched */
     double *out = s->rec_values + row;
-    for (i = 0; i < s->n_rec_slots; i++) {
-        const double x = s->rec_a != NULL ? v[s->rec_slots[i]] * s->rec_a[i] + s->rec_b[i]
-                                          : v[s->rec_slots[i]];
-        uint64_t bits;
-        memcpy(&bits, &x, sizeof bits);
-        if (bits != 0u) out[i * s->n_rec] = x;
+    const int64_t n_rec = s->n_rec, n_slots = s->n_rec_slots;
+    const int64_t *const slots = s->rec_slots;
+    const double *const a = s->rec_a, *const b = s->rec_b;
+    if (a != NULL) {
+        for (i = 0; i < n_slots; i++, out += n_rec) {
+            const double x = v[slots[i]] * a[i] + b[i];
+            uint64_t bits;
+            memcpy(&bits, &x, sizeof bits);
+            if (bits != 0u) *out = x;
+        }
+    } else {
+        for (i = 0; i < n_slots; i++, out += n_rec) {
+            const double x = v[slots[i]];
+            uint64_t bits;
+            memcpy(&bits, &x, sizeof bits);
+            if (bits != 0u) *out = x;
+        }
     }
     for (i = 0; i < s->n_loops; i++) {
         s->rec_iterations[row * s->n_loops + i] = s->iterations[i];
         s->rec_residuals[row * s->n_loops + i] = s->residuals[i];
     }
-    for (i = 0; i < s->n_nodes; i++) {
-        const int64_t *nd = s->nodes + i * VK_NODE_WIDTH;
-        const double node = v[nd[0]];
-        const int64_t *dst = s->idx + nd[1];
-        const double *ab = s->coef + nd[3];
-        double res = 0.0;
-        for (j = 0; j < nd[2]; j++) {
-            double e = fabs(ab[2 * j] * node + ab[2 * j + 1] - v[dst[j]]);
-            if (e > res) res = e;
+    {
+        const int64_t n_nodes = s->n_nodes;
+        const int64_t *nd = s->nodes;
+        const int64_t *const idx = s->idx;
+        const double *const coef = s->coef;
+        double *node_res = s->rec_node_res + row;
+        for (i = 0; i < n_nodes; i++, nd += VK_NODE_WIDTH, node_res += n_rec) {
+            const double node = v[nd[0]];
+            const int64_t *dst = idx + nd[1];
+            const double *ab = coef + nd[3];
+            const int64_t n_t = nd[2];
+            double res = 0.0;
+            for (j = 0; j < n_t; j++) {
+                double e = fabs(ab[2 * j] * node + ab[2 * j + 1] - v[dst[j]]);
+                if (e > res) res = e;
+            }
+            /* column by column, into zeroed memory: a zero (+0.0, the only zero res can be) is
+               already there, and a node outside the loops has zero residuals only, so its
+               column's pages are never touched (the OS never has to provide them) */
+            if (res != 0.0) *node_res = res;
         }
-        /* column by column, into zeroed memory: a zero (+0.0, the only zero res can be) is
-           already there, and a node outside the loops has zero residuals only, so its column's
-           pages are never touched (the OS never has to provide them) */
-        if (res != 0.0) s->rec_node_res[i * s->n_rec + row] = res;
     }
     s->rec_pos = row + 1;
 }
 
-/* every values[i] finite */
+/* every values[i] finite: x - x is +0.0 for a finite x and NaN for an infinity or a NaN, so
+   the sum of them is +0.0 exactly when every value is finite (eight partial sums, which the
+   compiler keeps in vector registers: a few instructions per value) */
 static int all_finite(const double *values, int64_t n) {
-    int64_t i, bad = 0;
-    for (i = 0; i < n; i++) bad |= nonfinite(values[i]);
-    return bad == 0;
+    double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0, a4 = 0.0, a5 = 0.0, a6 = 0.0, a7 = 0.0;
+    int64_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        const double *v = values + i;
+        a0 += v[0] - v[0];
+        a1 += v[1] - v[1];
+        a2 += v[2] - v[2];
+        a3 += v[3] - v[3];
+        a4 += v[4] - v[4];
+        a5 += v[5] - v[5];
+        a6 += v[6] - v[6];
+        a7 += v[7] - v[7];
+    }
+    for (; i < n; i++) a0 += values[i] - values[i];
+    return ((a0 + a1) + (a2 + a3)) + ((a4 + a5) + (a6 + a7)) == 0.0;
 }
 
 static int64_t do_steps(vk_system *s, int64_t k) {
-    const double t = s->t0 + (double)k * s->h;
+    const double t = s->t0 + (double)k * s->h, h = s->h;
+    const int64_t n = s->n_comps;
+    const int64_t *const fmi = s->fmi;
+    void *const *const inst = s->inst;
+    const vk_fn *const step_fn = s->step_fn;
+    vk_track *const track = s->track;
     int64_t c;
-    for (c = 0; c < s->n_comps; c++) {
+    for (c = 0; c < n; c++) {
         int status;
-        if (s->track) s->track->instance = c;
-        if (s->fmi[c] == 2) {
-            status = ((vk_fmi2_do_step *)s->step_fn[c])(s->inst[c], t, s->h, 1);
+        if (track) track->instance = c;
+        if (fmi[c] == 2) {
+            status = ((vk_fmi2_do_step *)step_fn[c])(inst[c], t, h, 1);
         } else {
             bool event = false, terminate = false, early = false;
             double last = 0.0;
-            status = ((vk_fmi3_do_step *)s->step_fn[c])(s->inst[c], t, s->h, true, &event,
-                                                       &terminate, &early, &last);
+            status = ((vk_fmi3_do_step *)step_fn[c])(inst[c], t, h, true, &event, &terminate,
+                                                    &early, &last);
             if (terminate) {
                 /* a termination request (with OK, Warning or Discard): the importer stops */
-                s->err.fmu_time = early ? last : t + s->h;
+                s->err.fmu_time = early ? last : t + h;
                 return fail_fmu(s, VK_FMU_TERMINATE, k, -1, c, VK_FN_STEP, status);
             }
         }
@@ -706,20 +743,14 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
     memset(&s->err, 0, sizeof s->err);
     for (k = k_begin; k < k_end; k++) {
         if (s->track) s->track->time = s->t0 + (double)k * s->h;
-        int64_t bad = 0;
         if (s->n_bind > 0) {
             const double *row = chunk + (k - chunk_k0) * s->n_bind;
-            for (i = 0; i < s->n_bind; i++) {
-                s->values[s->bind_slots[i]] = row[i];
-                bad |= nonfinite(row[i]);
-            }
+            for (i = 0; i < s->n_bind; i++) s->values[s->bind_slots[i]] = row[i];
         }
-        s->maybe_nonfinite = bad | (flags & VK_FLAG_INIT);
         rc = run_ops(s, 0, s->n_sched + s->n_late, k, buf);
         if (rc != VK_OK) return rc;
-        /* every written value was flagged as it was written (a loop's intermediate iterates
-           too); the exact check, of every slot as the Python path does, only if one was */
-        if (s->maybe_nonfinite && !all_finite(s->values, s->n_slots)) {
+        /* every slot finite, as the Python path checks after the schedule */
+        if (!all_finite(s->values, s->n_slots)) {
             s->err.code = VK_NONFINITE;
             s->err.step = k;
             return VK_NONFINITE;
