@@ -8,6 +8,9 @@
    (component.h) */
 #define VIB_SET_TRACKS_CHANGES 1
 #define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..11 are ModelData's first 11 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 11
+#define VIB_VR_LAST_FIELD T_amb
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {
@@ -73,5 +76,8 @@ static inline const char *vrUnit(ValueReference vr) {
     }
     return "";
 }
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_mdot_demand || (vr) == vr_altitude)
 
 #endif /* ECSPACK_CONFIG_H */

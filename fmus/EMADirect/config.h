@@ -4,6 +4,9 @@
 
 #define MODEL_IDENTIFIER EMADirect
 #define INSTANTIATION_TOKEN "{b151a818-6dfc-49ae-8163-abce54bf3d56}"
+/* value references 1..37 are ModelData's first 37 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 37
+#define VIB_VR_LAST_FIELD start_at_demand
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {

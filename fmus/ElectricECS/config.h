@@ -4,6 +4,9 @@
 
 #define MODEL_IDENTIFIER ElectricECS
 #define INSTANTIATION_TOKEN "{ca3279b0-509e-48ec-a321-0bbe44f517df}"
+/* value references 1..25 are ModelData's first 25 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 25
+#define VIB_VR_LAST_FIELD exit_recovery
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {

@@ -8,6 +8,9 @@
    (component.h) */
 #define VIB_SET_TRACKS_CHANGES 1
 #define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..7 are ModelData's first 7 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 7
+#define VIB_VR_LAST_FIELD V_min
 
 typedef enum {
     vr_P_demand = 1,
@@ -31,5 +34,8 @@ typedef struct {
     double k_Z;   /* 1, constant-impedance share */
     double V_min; /* V */
 } ModelData;
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_P_demand || (vr) == vr_V_bus)
 
 #endif /* ELECTRICLOAD_CONFIG_H */

@@ -8,6 +8,9 @@
    (component.h) */
 #define VIB_SET_TRACKS_CHANGES 1
 #define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..12 are ModelData's first 12 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 12
+#define VIB_VR_LAST_FIELD omega_min
 
 typedef enum {
     vr_I_load = 1,
@@ -41,5 +44,8 @@ typedef struct {
     double k_loss;    /* 1/W */
     double omega_min; /* rad/s */
 } ModelData;
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_I_load || (vr) == vr_omega)
 
 #endif /* GENERATOR_CONFIG_H */

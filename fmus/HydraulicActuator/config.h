@@ -8,6 +8,9 @@
    (component.h) */
 #define VIB_SET_TRACKS_CHANGES 1
 #define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..23 are ModelData's first 23 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 23
+#define VIB_VR_LAST_FIELD phi_max
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {
@@ -125,5 +128,8 @@ static inline const char *vrUnit(ValueReference vr) {
     }
     return "";
 }
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_p_sys)
 
 #endif /* HYDRAULICACTUATOR_CONFIG_H */

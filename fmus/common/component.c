@@ -239,6 +239,15 @@ Status vibGetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr, d
         return status;
     }
     for (i = 0; i < nvr; i++) {
+#if VIB_VR_IS_INDEX > 0
+        /* value references 1..N: the N first doubles of ModelData (component.h); vr 0 wraps
+           around to UINT_MAX and falls through */
+        const unsigned int r = vr[i] - 1u;
+        if (r < (unsigned int)VIB_VR_IS_INDEX) {
+            memcpy(&value[i], (const char *)&comp->modelData + r * sizeof(double), sizeof(double));
+            continue;
+        }
+#endif
         if (vr[i] == 0u) {
             value[i] = comp->time;
             continue;
@@ -275,6 +284,17 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
             logError(comp, "value reference %u: refusing non-finite value %g", vr[i], value[i]);
             return Error;
         }
+#if defined(VIB_PLAIN_INPUT) && VIB_VR_IS_INDEX > 0 && VIB_SET_TRACKS_CHANGES
+        if (VIB_PLAIN_INPUT(vr[i])) {
+            /* an input whose setFloat64 case is vibInput on its field (config.h) */
+            vibInput(comp, (double *)((char *)&comp->modelData + (vr[i] - 1u) * sizeof(double)),
+                     value[i]);
+            if (markAll) {
+                comp->valuesDirty = true;
+            }
+            continue;
+        }
+#endif
         s = setFloat64(comp, (ValueReference)vr[i], value[i]);
         if (s > status) {
             status = s;

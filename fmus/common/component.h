@@ -100,8 +100,30 @@ struct ModelInstance {
  *       doStep changes nothing calculateValues reads (no state it depends on; it never reads
  *       the time), so the outputs computed for the inputs at t stay valid after the step and
  *       the framework does not mark them dirty. */
+/*   #define VIB_VR_IS_INDEX N
+ *   #define VIB_VR_LAST_FIELD name
+ *       value references 1..N are the first N fields of ModelData, doubles, in this order
+ *       (name: the field of value reference N), and getFloat64 of each is the plain read of
+ *       its field: the framework reads them itself, without the model's switch. The offset
+ *       of the last one is checked at compile time.
+ *   #define VIB_PLAIN_INPUT(vr) ((vr) == vr_a || (vr) == vr_b)
+ *       with the three above: the inputs whose setFloat64 case is exactly
+ *       vibInput(comp, &M(field), value); the framework stores them itself. */
 #ifndef VIB_SET_TRACKS_CHANGES
 #define VIB_SET_TRACKS_CHANGES 0
+#endif
+#ifndef VIB_VR_IS_INDEX
+#define VIB_VR_IS_INDEX 0
+#endif
+#if VIB_VR_IS_INDEX > 0
+#ifndef VIB_VR_LAST_FIELD
+#error "VIB_VR_IS_INDEX needs VIB_VR_LAST_FIELD, the ModelData field of value reference VIB_VR_IS_INDEX"
+#endif
+/* the field of value reference N is the N-th double */
+typedef char vibVrIndexCheck[offsetof(ModelData, VIB_VR_LAST_FIELD) ==
+                                     (VIB_VR_IS_INDEX - 1) * sizeof(double)
+                                 ? 1
+                                 : -1];
 #endif
 #ifndef VIB_STEP_KEEPS_VALUES
 #define VIB_STEP_KEEPS_VALUES 0
