@@ -35,6 +35,16 @@
 #pragma STDC FP_CONTRACT OFF
 #endif
 
+/* Not inlined into its caller (a loop solve inlined into run_ops, which it calls back, left
+   run_ops' per-op dispatch spilling its pointers to the stack) */
+#if defined(__GNUC__)
+#define VK_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define VK_NOINLINE __declspec(noinline)
+#else
+#define VK_NOINLINE
+#endif
+
 #if defined(_WIN32)
 #define VK_EXPORT __declspec(dllexport)
 #else
@@ -360,7 +370,7 @@ static void node_sum(const vk_system *s, double *values, const int64_t *idx,
     values[op[1]] = dot(s, n, coef, buf);
 }
 
-static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
+static VK_NOINLINE int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k);
 
 /* Run ops [first, first + count). The pointers the loop needs are read once: the FMI calls
    it makes could, as far as the compiler knows, change *s. */
@@ -558,7 +568,7 @@ static void mat_vec(const vk_system *s, int64_t n, const double *jac, const doub
     }
 }
 
-static int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k) {
+static VK_NOINLINE int64_t solve_loop(vk_system *s, int64_t li, int64_t opi, int64_t k) {
     const int64_t *d = s->loops + li * VK_LOOP_WIDTH;
     vk_loop L;
     const int64_t n = d[0];
