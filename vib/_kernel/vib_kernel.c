@@ -873,11 +873,29 @@ static void basis_at(const double *t, int64_t l, double xv, int64_t k, const int
     }
 }
 
-/* 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right (scipy's order) */
+/* 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right (scipy's order); the cubic and
+   quintic sums (every interpolating / smoothing channel) written out, the same operations */
 static double spline_sum(const double *c, int64_t l, int64_t k, const double *b) {
+    const double *cc = c + (l - k);
     double acc = 0.0;
     int64_t j;
-    for (j = 0; j <= k; j++) acc = acc + c[l + j - k] * b[j];
+    switch (k) {
+        case 3:
+            acc = acc + cc[0] * b[0];
+            acc = acc + cc[1] * b[1];
+            acc = acc + cc[2] * b[2];
+            return acc + cc[3] * b[3];
+        case 5:
+            acc = acc + cc[0] * b[0];
+            acc = acc + cc[1] * b[1];
+            acc = acc + cc[2] * b[2];
+            acc = acc + cc[3] * b[3];
+            acc = acc + cc[4] * b[4];
+            return acc + cc[5] * b[5];
+        default:
+            break;
+    }
+    for (j = 0; j <= k; j++) acc = acc + cc[j] * b[j];
     return acc;
 }
 
