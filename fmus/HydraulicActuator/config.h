@@ -129,7 +129,14 @@ static inline const char *vrUnit(ValueReference vr) {
     return "";
 }
 
-/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
-#define VIB_PLAIN_INPUT(vr) ((vr) == vr_p_sys)
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field, and for
+   the kinematic ones, phi .. tau_load, kinematics_stale = 1 when the bits changed) */
+#define VIB_PLAIN_INPUT(vr) ((vr) >= vr_phi && (vr) <= vr_p_sys)
+#define VIB_INPUT_CHANGED(vr)              \
+    do {                                   \
+        if ((vr) != vr_p_sys) {            \
+            M(kinematics_stale) = 1;       \
+        }                                  \
+    } while (0)
 
 #endif /* HYDRAULICACTUATOR_CONFIG_H */

@@ -287,8 +287,13 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
 #if defined(VIB_PLAIN_INPUT) && VIB_VR_IS_INDEX > 0 && VIB_SET_TRACKS_CHANGES
         if (VIB_PLAIN_INPUT(vr[i])) {
             /* an input whose setFloat64 case is vibInput on its field (config.h) */
-            vibInput(comp, (double *)((char *)&comp->modelData + (vr[i] - 1u) * sizeof(double)),
-                     value[i]);
+            if (vibInput(comp,
+                         (double *)((char *)&comp->modelData + (vr[i] - 1u) * sizeof(double)),
+                         value[i])) {
+#ifdef VIB_INPUT_CHANGED
+                VIB_INPUT_CHANGED(vr[i]);
+#endif
+            }
             if (markAll) {
                 comp->valuesDirty = true;
             }

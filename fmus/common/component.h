@@ -108,7 +108,10 @@ struct ModelInstance {
  *       of the last one is checked at compile time.
  *   #define VIB_PLAIN_INPUT(vr) ((vr) == vr_a || (vr) == vr_b)
  *       with the three above: the inputs whose setFloat64 case is exactly
- *       vibInput(comp, &M(field), value); the framework stores them itself. */
+ *       vibInput(comp, &M(field), value); the framework stores them itself.
+ *   #define VIB_INPUT_CHANGED(vr) statement
+ *       optional, with VIB_PLAIN_INPUT: what the model's setFloat64 does besides vibInput
+ *       when the bits of plain input vr changed (comp in scope). */
 #ifndef VIB_SET_TRACKS_CHANGES
 #define VIB_SET_TRACKS_CHANGES 0
 #endif
