@@ -4,9 +4,7 @@
 
 #define MODEL_IDENTIFIER EMA
 #define INSTANTIATION_TOKEN "{306a0a98-30ea-41fe-ba5d-8bffc9ba7e2c}"
-/* value references 1..31 are ModelData's first 31 doubles, read by the framework */
-#define VIB_VR_IS_INDEX 31
-#define VIB_VR_LAST_FIELD V_min
+/* no VIB_VR_IS_INDEX: tests/vendor_fmus.py builds a copy whose getters convert units */
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {
