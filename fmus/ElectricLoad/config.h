@@ -4,6 +4,13 @@
 
 #define MODEL_IDENTIFIER ElectricLoad
 #define INSTANTIATION_TOKEN "{0841ee42-2eea-46df-9f48-8b786d4836f7}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..7 are ModelData's first 7 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 7
+#define VIB_VR_LAST_FIELD V_min
 
 typedef enum {
     vr_P_demand = 1,
@@ -27,5 +34,8 @@ typedef struct {
     double k_Z;   /* 1, constant-impedance share */
     double V_min; /* V */
 } ModelData;
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_P_demand || (vr) == vr_V_bus)
 
 #endif /* ELECTRICLOAD_CONFIG_H */

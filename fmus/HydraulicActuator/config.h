@@ -4,6 +4,13 @@
 
 #define MODEL_IDENTIFIER HydraulicActuator
 #define INSTANTIATION_TOKEN "{6261c5fb-afe4-48cb-a05b-759e8d286aa7}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..23 are ModelData's first 23 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 23
+#define VIB_VR_LAST_FIELD phi_max
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {
@@ -121,5 +128,15 @@ static inline const char *vrUnit(ValueReference vr) {
     }
     return "";
 }
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field, and for
+   the kinematic ones, phi .. tau_load, kinematics_stale = 1 when the bits changed) */
+#define VIB_PLAIN_INPUT(vr) ((vr) >= vr_phi && (vr) <= vr_p_sys)
+#define VIB_INPUT_CHANGED(vr)              \
+    do {                                   \
+        if ((vr) != vr_p_sys) {            \
+            M(kinematics_stale) = 1;       \
+        }                                  \
+    } while (0)
 
 #endif /* HYDRAULICACTUATOR_CONFIG_H */

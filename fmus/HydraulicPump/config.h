@@ -4,6 +4,13 @@
 
 #define MODEL_IDENTIFIER HydraulicPump
 #define INSTANTIATION_TOKEN "{a80b29a5-ef1e-4df0-b2af-fd8d68c30781}"
+/* setFloat64 stores the inputs through vibInput; doStep changes nothing (algebraic)
+   (component.h) */
+#define VIB_SET_TRACKS_CHANGES 1
+#define VIB_STEP_KEEPS_VALUES 1
+/* value references 1..18 are ModelData's first 18 doubles, read by the framework */
+#define VIB_VR_IS_INDEX 18
+#define VIB_VR_LAST_FIELD omega_min
 
 /* value references: EXPLICIT numbers, identical in FMI2.xml and FMI3.xml (0 = time) */
 typedef enum {
@@ -97,5 +104,8 @@ static inline const char *vrUnit(ValueReference vr) {
     }
     return "";
 }
+
+/* inputs stored by the framework (their setFloat64 case is vibInput on the field) */
+#define VIB_PLAIN_INPUT(vr) ((vr) == vr_Q_demand || (vr) == vr_omega)
 
 #endif /* HYDRAULICPUMP_CONFIG_H */

@@ -239,6 +239,15 @@ Status vibGetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr, d
         return status;
     }
     for (i = 0; i < nvr; i++) {
+#if VIB_VR_IS_INDEX > 0
+        /* value references 1..N: the N first doubles of ModelData (component.h); vr 0 wraps
+           around to UINT_MAX and falls through */
+        const unsigned int r = vr[i] - 1u;
+        if (r < (unsigned int)VIB_VR_IS_INDEX) {
+            memcpy(&value[i], (const char *)&comp->modelData + r * sizeof(double), sizeof(double));
+            continue;
+        }
+#endif
         if (vr[i] == 0u) {
             value[i] = comp->time;
             continue;
@@ -259,6 +268,9 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
     Status status = OK;
     Status s;
     size_t i;
+    /* in Step mode a model that tracks its inputs' changes marks the values dirty itself
+       (vibInput); else every stored value does */
+    const bool markAll = !VIB_SET_TRACKS_CHANGES || comp->mode != ModeStep;
     if (nvr > 0 && (vr == NULL || value == NULL)) {
         logError(comp, "value reference or value array is NULL");
         return Error;
@@ -272,6 +284,22 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
             logError(comp, "value reference %u: refusing non-finite value %g", vr[i], value[i]);
             return Error;
         }
+#if defined(VIB_PLAIN_INPUT) && VIB_VR_IS_INDEX > 0 && VIB_SET_TRACKS_CHANGES
+        if (VIB_PLAIN_INPUT(vr[i])) {
+            /* an input whose setFloat64 case is vibInput on its field (config.h) */
+            if (vibInput(comp,
+                         (double *)((char *)&comp->modelData + (vr[i] - 1u) * sizeof(double)),
+                         value[i])) {
+#ifdef VIB_INPUT_CHANGED
+                VIB_INPUT_CHANGED(vr[i]);
+#endif
+            }
+            if (markAll) {
+                comp->valuesDirty = true;
+            }
+            continue;
+        }
+#endif
         s = setFloat64(comp, (ValueReference)vr[i], value[i]);
         if (s > status) {
             status = s;
@@ -279,7 +307,9 @@ Status vibSetFloat64(ModelInstance *comp, const unsigned int vr[], size_t nvr,
         if (status > Warning) {
             return status;
         }
-        comp->valuesDirty = true;
+        if (markAll) {
+            comp->valuesDirty = true;
+        }
     }
     return status;
 }
@@ -324,7 +354,9 @@ Status vibDoStep(ModelInstance *comp, double t, double h) {
     }
     comp->segmentSteps += 1;
     comp->time = comp->segmentStart + (double)comp->segmentSteps * h;
-    comp->valuesDirty = true;
+    if (!VIB_STEP_KEEPS_VALUES) {
+        comp->valuesDirty = true;
+    }
     return status;
 }
 

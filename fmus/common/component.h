@@ -16,6 +16,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "config.h"
 
@@ -87,6 +88,50 @@ struct ModelInstance {
 /* Access a field of the instance's ModelData: M(P_shaft). */
 #define M(v) (comp->modelData.v)
 
+/* Optional declarations in config.h (both default to off, the conservative behaviour):
+ *   #define VIB_SET_TRACKS_CHANGES 1
+ *       setFloat64 stores every input through vibInput (below), which marks the values
+ *       dirty only when the stored bits change. In Step mode (where only inputs can be set:
+ *       parameters are fixed) a set of the value an input already holds then leaves the
+ *       outputs as they are, so the next get does not run calculateValues again for the same
+ *       inputs (the same operations on the same bits give the same bits). In the other modes
+ *       every set still marks the values dirty.
+ *   #define VIB_STEP_KEEPS_VALUES 1
+ *       doStep changes nothing calculateValues reads (no state it depends on; it never reads
+ *       the time), so the outputs computed for the inputs at t stay valid after the step and
+ *       the framework does not mark them dirty. */
+/*   #define VIB_VR_IS_INDEX N
+ *   #define VIB_VR_LAST_FIELD name
+ *       value references 1..N are the first N fields of ModelData, doubles, in this order
+ *       (name: the field of value reference N), and getFloat64 of each is the plain read of
+ *       its field: the framework reads them itself, without the model's switch. The offset
+ *       of the last one is checked at compile time.
+ *   #define VIB_PLAIN_INPUT(vr) ((vr) == vr_a || (vr) == vr_b)
+ *       with the three above: the inputs whose setFloat64 case is exactly
+ *       vibInput(comp, &M(field), value); the framework stores them itself.
+ *   #define VIB_INPUT_CHANGED(vr) statement
+ *       optional, with VIB_PLAIN_INPUT: what the model's setFloat64 does besides vibInput
+ *       when the bits of plain input vr changed (comp in scope). */
+#ifndef VIB_SET_TRACKS_CHANGES
+#define VIB_SET_TRACKS_CHANGES 0
+#endif
+#ifndef VIB_VR_IS_INDEX
+#define VIB_VR_IS_INDEX 0
+#endif
+#if VIB_VR_IS_INDEX > 0
+#ifndef VIB_VR_LAST_FIELD
+#error "VIB_VR_IS_INDEX needs VIB_VR_LAST_FIELD, the ModelData field of value reference VIB_VR_IS_INDEX"
+#endif
+/* the field of value reference N is the N-th double */
+typedef char vibVrIndexCheck[offsetof(ModelData, VIB_VR_LAST_FIELD) ==
+                                     (VIB_VR_IS_INDEX - 1) * sizeof(double)
+                                 ? 1
+                                 : -1];
+#endif
+#ifndef VIB_STEP_KEEPS_VALUES
+#define VIB_STEP_KEEPS_VALUES 0
+#endif
+
 /* Log an error through the FMU's logger (always) and keep it as comp->lastError. */
 void logError(ModelInstance *comp, const char *fmt, ...) VIB_PRINTF(2, 3);
 
@@ -107,6 +152,20 @@ Status refuseUnknown(ModelInstance *comp, ValueReference vr);
 Status setParameterInRange(ModelInstance *comp, ValueReference vr, const char *name,
                            const char *unit, double *field, double value, double lo, int lo_open,
                            double hi);
+
+/* Store an input: *field = value; true (and the values marked dirty) when the bits changed.
+ * Bits, not ==: -0.0 == 0.0 but may give other results (1/x, atan2, copysign). */
+static inline bool vibInput(ModelInstance *comp, double *field, double value) {
+    uint64_t a, b;
+    memcpy(&a, field, sizeof a);
+    memcpy(&b, &value, sizeof b);
+    if (a == b) {
+        return false;
+    }
+    *field = value;
+    comp->valuesDirty = true;
+    return true;
+}
 
 /* ---- implemented by every fmus/<Name>/model.c -------------------------------------- */
 
