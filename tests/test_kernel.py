@@ -925,3 +925,21 @@ def test_a_non_finite_output_nothing_reads_is_not_seen_when_only_probes_are_reco
     listed = text.replace("{signals: probes}", "{signals: probes, variables: [gen.P_loss]}")
     wired, grid = system(tmp_path, listed, fmi, prof)
     assert "gen.P_loss = inf" in str(same_error(wired, grid, prof, NonFiniteValueError))
+
+
+def test_node_targets_written_only_by_their_transfer_are_left_to_the_zero(tmp_path, build_dir) -> None:
+    # bus -> gen.I_load is the loop's tear (the Newton iterate, not the transfer's value):
+    # its residual needs the kernel; gen.V_bus -> a.V_bus / b.V_bus through a node would be
+    # written by the node's transfer alone. The residuals stay the Python path's bits.
+    from vib.kernel import exact_node_targets
+
+    text = BUS.replace("nodes:\n", "nodes:\n  vbus: {domain: electric, inputs: [gen.V_bus]}\n").replace(
+        "  - gen.V_bus -> a.V_bus\n  - gen.V_bus -> b.V_bus\n", "  - vbus -> a.V_bus\n  - vbus -> b.V_bus\n")
+    wired, grid = system(tmp_path, text, 2, BUS_PROFILE)
+    exact = {(wired.slot_names[n], wired.slot_names[d]) for n, d, _a, _b in exact_node_targets(wired)}
+    assert exact == {("vbus", "a.V_bus"), ("vbus", "b.V_bus")}
+    python, native = both(wired, grid, BUS_PROFILE)
+    assert_identical(python, native)
+    bus = list(native.node_names).index("bus")
+    assert native.node_residuals[:, bus].max() > 0  # the tear's residual is really computed
+    assert not native.node_residuals[:, list(native.node_names).index("vbus")].any()

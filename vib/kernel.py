@@ -531,6 +531,48 @@ def kernel_status() -> KernelStatus:
 # the schedule as arrays
 
 
+def exact_node_targets(wired: WiredSystem) -> set[tuple[int, int, float, float]]:
+    """The node targets ``(node slot, target slot, a, b)`` whose residual is 0 by construction.
+
+    A node's residual at a recorded point is ``max |a * node + b - value of each input it
+    drives|``. When the only operation that writes such an input is the node's transfer
+    ``values[d] = a * values[node] + b`` (the same coefficients: the same two IEEE
+    operations, no fused multiply-add) - not a loop's tear, not a profile input, not another
+    transfer - the input holds exactly that value whenever the node has its final value of
+    the point (the transfer runs after the node's sum, and after a loop's last evaluation
+    both are at the solution), so the difference is +0.0; a non-finite value stops the run
+    at the point's check before it is recorded. Only the targets that can differ (a loop's
+    tear, typically) need the kernel's work per point.
+    """
+    writers: dict[int, list[tuple[int, float, float] | None]] = {}
+
+    def walk(ops: Sequence[Exchange | Transfer | NodeSum | Loop]) -> None:
+        for op in ops:
+            if isinstance(op, Transfer):
+                for d, src, a, b in zip(op.dst, op.src, op.a, op.b, strict=True):
+                    writers.setdefault(int(d), []).append((int(src), float(a), float(b)))
+            elif isinstance(op, Exchange):
+                for d in op.get_slots:
+                    writers.setdefault(int(d), []).append(None)
+            elif isinstance(op, NodeSum):
+                writers.setdefault(int(op.dst), []).append(None)
+            else:
+                for d in op.tear:
+                    writers.setdefault(int(d), []).append(None)
+                walk(op.body)
+
+    walk(wired.schedule)
+    walk(wired.late)
+    for binding in wired.profile_bindings:
+        writers.setdefault(binding.slot, []).append(None)
+    return {
+        (node, d, a, b)
+        for name, node in wired.node_slots.items()
+        for d, a, b in wired.node_targets[name]
+        if writers.get(d) == [(node, float(a), float(b))]
+    }
+
+
 class _Plan:
     """The schedule flattened into the kernel's arrays (kept alive while the kernel runs)."""
 
@@ -740,8 +782,11 @@ def _run(
 
     plan = _Plan(wired, components)
     node_rows: list[list[int]] = []
+    exact = exact_node_targets(wired)
     for nm in node_names:
-        targets = wired.node_targets[nm]
+        # a target the node's own transfer alone writes has the residual 0 at every recorded
+        # point: the kernel leaves its zero (the same bits, no work per point)
+        targets = [t for t in wired.node_targets[nm] if (wired.node_slots[nm], *t) not in exact]
         dst_off = plan._ints([d for d, _a, _b in targets])
         ab_off = plan._reals([v for _d, a, b in targets for v in (a, b)])
         node_rows.append([wired.node_slots[nm], dst_off, len(targets), ab_off])
