@@ -617,3 +617,56 @@ def test_the_progress_line_follows_worker_reports(capsys) -> None:
     err = capsys.readouterr().err
     assert "0/2 runs (0 failed), 1 running" in err
     assert "b x calm t=42 s" in err
+
+
+class _StuckOnce:
+    """A Dask client whose first broadcast sticks past its time limit (dask/distributed#3149)."""
+
+    def __init__(self, failure: BaseException) -> None:
+        self.calls: list[dict[str, Any]] = []
+        self.failure = failure
+
+    def scatter(self, data, **kw):  # the client's method, as passed to sync
+        return {k: f"future-{k}" for k in data}
+
+    def sync(self, func, data, **kw):
+        self.calls.append({"func": func, "keys": sorted(data), **kw})
+        if len(self.calls) == 1:
+            raise self.failure
+        kw.pop("callback_timeout")
+        return func(data, **kw)
+
+
+@pytest.mark.parametrize("failure", [TimeoutError(), KeyError("tcp://127.0.0.1:1"), OSError("comm closed")],
+                         ids=["stuck", "worker-left", "comm-closed"])
+def test_a_broadcast_stuck_or_broken_by_a_dying_worker_is_made_again(failure, monkeypatch) -> None:
+    from vib import cluster as vc
+
+    monkeypatch.setattr(vc._time, "sleep", lambda s: None)
+    client = _StuckOnce(failure)
+    blobs = {"vib-blob-a": b"x" * 20_000_000, "vib-blob-b": b"y"}
+    assert vc._scatter(client, blobs) == {"vib-blob-a": "future-vib-blob-a", "vib-blob-b": "future-vib-blob-b"}
+    assert len(client.calls) == 2
+    # every attempt is a broadcast of all blobs under a time limit: 30 s + 1 s per 10 MB
+    for call in client.calls:
+        assert call["func"] == client.scatter
+        assert call["keys"] == ["vib-blob-a", "vib-blob-b"]
+        assert call["broadcast"] is True
+        assert call["hash"] is False
+        assert call["callback_timeout"] == pytest.approx(32.0000001)
+
+
+def test_a_broadcast_that_never_succeeds_is_one_clear_error(monkeypatch) -> None:
+    from vib import cluster as vc
+
+    monkeypatch.setattr(vc._time, "sleep", lambda s: None)
+
+    class Stuck(_StuckOnce):
+        def sync(self, func, data, **kw):
+            self.calls.append(kw)
+            raise TimeoutError
+
+    client = Stuck(TimeoutError())
+    with pytest.raises(StudyError, match=r"^cannot send the run's inputs to the Dask workers: TimeoutError: $"):
+        vc._scatter(client, {"vib-blob-a": b"x"})
+    assert len(client.calls) == 5

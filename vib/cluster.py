@@ -721,13 +721,27 @@ def run_remote(
             cluster.close()
 
 
+def scatter_limit(blobs: Mapping[str, bytes]) -> float:
+    """Seconds a broadcast of ``blobs`` may take before it counts as stuck: 30 s plus 1 s per
+    10 MB (a slow network's rate; a local cluster takes milliseconds)."""
+    return 30.0 + sum(len(b) for b in blobs.values()) / 10e6
+
+
 def _scatter(client: Any, blobs: Mapping[str, bytes], attempts: int = 5) -> dict[str, Any]:
-    """Scatter blobs to every worker, again when a worker dies during the broadcast."""
+    """Scatter blobs to every worker, again when a worker dies during the broadcast.
+
+    A worker that dies during the broadcast can leave ``Client.scatter`` waiting forever
+    (dask/distributed#3149: the scheduler's scatter and replicate are not resilient to a
+    node's death; seen in ``tests/test_cluster.py``'s killed-worker study): the call runs on
+    the client's event loop with a time limit (:func:`scatter_limit`), and a broadcast past
+    it is cancelled and made again, to the workers alive then.
+    """
+    limit = scatter_limit(blobs)
     for attempt in range(attempts):
         try:
-            return dict(client.scatter(dict(blobs), broadcast=True, hash=False))
+            return dict(client.sync(client.scatter, dict(blobs), broadcast=True, hash=False, callback_timeout=limit))
         # CommClosedError is an OSError: a worker left; a KeyError (its address) when it left
-        # during the broadcast (dask/distributed#3149: scatter is not resilient to a node's death)
+        # during the broadcast; TimeoutError: the broadcast stuck past the limit
         except (OSError, TimeoutError, KeyError) as e:
             _log.warning("scattering the inputs failed (%s: %s); trying again", type(e).__name__, e)
             last = e
