@@ -898,10 +898,10 @@ def _fuse_post_loop_gets(ops: Sequence[Op]) -> list[Op]:
        update, tear) does: the values read at intermediate iterates are used by nothing,
        so every value the loop and the operations up to P compute stays the same.
 
-    Non-finite values: an exchange flags what it reads (the kernel's ``maybe_nonfinite``),
-    and the communication point's check of every slot sees the fused slots with their
-    values at the solution, the same bits as before, so it reports the same signals; an
-    intermediate iterate's NaN in a fused slot only makes the kernel run that exact check.
+    Non-finite values: the communication point's check of every slot sees the fused slots
+    with their values at the solution, the same bits as before, so it reports the same
+    signals; an intermediate iterate's NaN in a fused slot is overwritten by the solution's
+    value before that check.
     The residual check, which names the non-finite signals when a residual is NaN/inf,
     leaves the fused slots out (:meth:`Loop.residual_values`), as they held the previous
     point's finite values there before; hence 2.'s "before the next loop", so that at any
