@@ -8,6 +8,7 @@ corpus FMUs' formulas, which are exact in binary floating point unless stated.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import math
@@ -521,3 +522,33 @@ probes:
     assert "terminated at 0.5 s [1]" in md
     assert "Failed or terminated runs:" in md
     assert table.set_index("architecture").loc["full"]["status"] == "ok"
+
+
+@FMI
+def test_a_vendor_unit_ema_recording_only_probes_reads_less_and_keeps_the_si_bits(vendor_ema, tmp_path, fmi) -> None:
+    """With ``record: {signals: probes}`` the vendor EMA's outputs nothing uses are not read
+    (vib.graph._drop_unread_gets); its kW ElecPower probe, converted to W, and the fuel are
+    the same bits as with every signal recorded and read."""
+    from vib.graph import Exchange, Loop
+
+    vendor = load_architecture(seed_variant(tmp_path, fmi, str(vendor_ema(fmi)), "    map: {P_el: ElecPower}\n"))
+    everything = vendor.with_fmi_version(fmi)
+    probes_only = dataclasses.replace(everything, record=everything.record.model_copy(update={"signals": "probes"}))
+    a = simulate(everything, engine="native")
+    b = simulate(probes_only, engine="native")
+    assert dict(zip(b.columns, b.units, strict=True))["ema.P_el"] == "W"
+    assert "ema.phi" in a.columns and "ema.phi" not in b.columns
+    for name in b.columns:
+        np.testing.assert_array_equal(b.signal(name), a.signal(name))
+    assert run_summary(b)["fuel"]["delta_kg"] == run_summary(a)["fuel"]["delta_kg"]
+
+    from vib.graph import wire
+    from vib.profile import load_profile
+    from vib.simulation import load_components
+
+    def values_read(arch) -> int:
+        w = wire(arch, load_components(arch), load_profile(arch.profile))
+        ops = [b for op in w.schedule for b in (op.body if isinstance(op, Loop) else (op,))]
+        return sum(len(ex.get_slots) for ex in ops if isinstance(ex, Exchange))
+
+    assert values_read(probes_only) < values_read(everything)
