@@ -619,54 +619,69 @@ def test_the_progress_line_follows_worker_reports(capsys) -> None:
     assert "b x calm t=42 s" in err
 
 
-class _StuckOnce:
-    """A Dask client whose first broadcast sticks past its time limit (dask/distributed#3149)."""
+class _Workers:
+    """A Dask client of three workers whose scatter to ``failing`` raises ``failure``."""
 
-    def __init__(self, failure: BaseException) -> None:
+    def __init__(self, failure: BaseException | None, failing: tuple[str, ...] = ()) -> None:
         self.calls: list[dict[str, Any]] = []
         self.failure = failure
+        self.failing = failing
+        self.workers = ["tcp://127.0.0.1:3", "tcp://127.0.0.1:1", "tcp://127.0.0.1:2"]
+
+    def scheduler_info(self) -> dict[str, Any]:
+        return {"workers": {w: {} for w in self.workers}}
 
     def scatter(self, data, **kw):  # the client's method, as passed to sync
         return {k: f"future-{k}" for k in data}
 
     def sync(self, func, data, **kw):
         self.calls.append({"func": func, "keys": sorted(data), **kw})
-        if len(self.calls) == 1:
+        if self.failure is not None and kw["workers"][0] in self.failing:
             raise self.failure
         kw.pop("callback_timeout")
         return func(data, **kw)
 
 
-@pytest.mark.parametrize("failure", [TimeoutError(), KeyError("tcp://127.0.0.1:1"), OSError("comm closed")],
-                         ids=["stuck", "worker-left", "comm-closed"])
-def test_a_broadcast_stuck_or_broken_by_a_dying_worker_is_made_again(failure, monkeypatch) -> None:
+def test_the_inputs_go_to_each_worker_on_its_own(monkeypatch) -> None:
+    """No broadcast (the scheduler's replicate, which a dying worker can leave holding its
+    lock for good: dask/distributed#3149): one scatter per worker, each under a time limit
+    of 30 s + 1 s per 10 MB, the blob's own key on each."""
     from vib import cluster as vc
 
-    monkeypatch.setattr(vc._time, "sleep", lambda s: None)
-    client = _StuckOnce(failure)
+    client = _Workers(None)
     blobs = {"vib-blob-a": b"x" * 20_000_000, "vib-blob-b": b"y"}
     assert vc._scatter(client, blobs) == {"vib-blob-a": "future-vib-blob-a", "vib-blob-b": "future-vib-blob-b"}
-    assert len(client.calls) == 2
-    # every attempt is a broadcast of all blobs under a time limit: 30 s + 1 s per 10 MB
+    assert [c["workers"] for c in client.calls] == [[w] for w in sorted(client.workers)]
     for call in client.calls:
         assert call["func"] == client.scatter
         assert call["keys"] == ["vib-blob-a", "vib-blob-b"]
-        assert call["broadcast"] is True
+        assert "broadcast" not in call
         assert call["hash"] is False
         assert call["callback_timeout"] == pytest.approx(32.0000001)
 
 
-def test_a_broadcast_that_never_succeeds_is_one_clear_error(monkeypatch) -> None:
+@pytest.mark.parametrize("failure", [TimeoutError(), KeyError("tcp://127.0.0.1:1"), OSError("comm closed")],
+                         ids=["stuck", "worker-left", "comm-closed"])
+def test_a_worker_that_fails_to_take_the_inputs_is_left_out(failure, monkeypatch, caplog) -> None:
     from vib import cluster as vc
 
-    monkeypatch.setattr(vc._time, "sleep", lambda s: None)
+    monkeypatch.setattr(vc._time, "sleep", lambda s: pytest.fail("no second round: two workers have them"))
+    client = _Workers(failure, failing=("tcp://127.0.0.1:2",))
+    assert vc._scatter(client, {"vib-blob-a": b"x"}) == {"vib-blob-a": "future-vib-blob-a"}
+    assert len(client.calls) == 3  # the others were still asked
+    assert "sending the run's inputs to tcp://127.0.0.1:2 failed" in caplog.text
 
-    class Stuck(_StuckOnce):
-        def sync(self, func, data, **kw):
-            self.calls.append(kw)
-            raise TimeoutError
 
-    client = Stuck(TimeoutError())
+def test_inputs_that_no_worker_takes_are_one_clear_error(monkeypatch) -> None:
+    from vib import cluster as vc
+
+    pauses: list[float] = []
+    monkeypatch.setattr(vc._time, "sleep", pauses.append)
+    client = _Workers(TimeoutError(), failing=tuple(_Workers(None).workers))
     with pytest.raises(StudyError, match=r"^cannot send the run's inputs to the Dask workers: TimeoutError: $"):
         vc._scatter(client, {"vib-blob-a": b"x"})
-    assert len(client.calls) == 5
+    assert len(client.calls) == 5 * 3  # five rounds over the three workers
+    assert pauses == [1.0, 2.0, 3.0, 4.0, 5.0]
+    client.workers = []
+    with pytest.raises(StudyError, match=r"^cannot send the run's inputs to the Dask workers: no worker is connected$"):
+        vc._scatter(client, {"vib-blob-a": b"x"}, attempts=2)

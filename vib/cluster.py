@@ -728,25 +728,41 @@ def scatter_limit(blobs: Mapping[str, bytes]) -> float:
 
 
 def _scatter(client: Any, blobs: Mapping[str, bytes], attempts: int = 5) -> dict[str, Any]:
-    """Scatter blobs to every worker, again when a worker dies during the broadcast.
+    """Send the blobs to every worker, one worker at a time: a worker that dies meanwhile
+    costs its own copy only.
 
-    A worker that dies during the broadcast can leave ``Client.scatter`` waiting forever
-    (dask/distributed#3149: the scheduler's scatter and replicate are not resilient to a
-    node's death; seen in ``tests/test_cluster.py``'s killed-worker study): the call runs on
-    the client's event loop with a time limit (:func:`scatter_limit`), and a broadcast past
-    it is cancelled and made again, to the workers alive then.
+    Not ``Client.scatter(..., broadcast=True)``: its broadcast is the scheduler's
+    ``replicate``, which holds the scheduler's replica lock while it waits for its copies;
+    a worker that dies during it leaves that ``replicate`` waiting forever and every later
+    broadcast waiting for the lock (dask/distributed#3149; seen in ``tests/test_cluster.py``'s
+    killed-worker study, where retrying the broadcast under a time limit timed out five
+    times in a row). Scattered to one worker each (``workers=[address]``, the blob's own
+    key), the scheduler records each worker's copy as a replica of the same key, without
+    ``replicate``; each call has a time limit (:func:`scatter_limit`). A worker left out
+    (it died, or its copy timed out) gets the data from another worker's copy when a run
+    placed on it needs it, as a worker that joins later does. The workers alive are asked
+    again (after a pause) until one has them, ``attempts`` times.
     """
     limit = scatter_limit(blobs)
+    last: BaseException | None = None
     for attempt in range(attempts):
-        try:
-            return dict(client.sync(client.scatter, dict(blobs), broadcast=True, hash=False, callback_timeout=limit))
-        # CommClosedError is an OSError: a worker left; a KeyError (its address) when it left
-        # during the broadcast; TimeoutError: the broadcast stuck past the limit
-        except (OSError, TimeoutError, KeyError) as e:
-            _log.warning("scattering the inputs failed (%s: %s); trying again", type(e).__name__, e)
-            last = e
-            _time.sleep(1.0 + attempt)
-    msg = f"cannot send the run's inputs to the Dask workers: {type(last).__name__}: {last}"
+        futures: dict[str, Any] = {}
+        for address in sorted(client.scheduler_info().get("workers", {})):
+            try:
+                got = client.sync(client.scatter, dict(blobs), workers=[address], hash=False, callback_timeout=limit)
+            # CommClosedError is an OSError: the worker left; a KeyError (its address) when it
+            # left during the call; TimeoutError: stuck past the limit, or no such worker now
+            except (OSError, TimeoutError, KeyError) as e:
+                _log.warning("sending the run's inputs to %s failed (%s: %s); the other workers have them",
+                             address, type(e).__name__, e)  # fmt: skip
+                last = e
+                continue
+            futures.update(got)
+        if len(futures) == len(blobs):
+            return futures
+        _time.sleep(1.0 + attempt)
+    reason = f"{type(last).__name__}: {last}" if last is not None else "no worker is connected"
+    msg = f"cannot send the run's inputs to the Dask workers: {reason}"
     raise StudyError(msg)
 
 
