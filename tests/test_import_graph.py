@@ -14,13 +14,16 @@ from pathlib import Path
 VIB = Path(__file__).resolve().parents[1] / "vib"
 
 STAGE = {
-    "errors": 0, "_forkserver_preload": 0, "fileio": 0,
+    "errors": 0, "_forkserver_preload": 0,
+    "fileio": 0.1,  # atomic writes and the output-folder checks (raise VibError)
+    "literals": 0,  # names shared by the manifest, the contract and the criteria (no imports)
     "_kernel": 0, "_kernel.build": 0,  # the kernel's build (standard library only; also run by pip)
     "contract": 0.5,  # the results contract (pydantic models only), read and written by record
     "units": 1, "yamlio": 1, "archive": 1, "htmlparts": 1, "fmu_build": 1, "criteria": 1, "check_cli": 1, "report_cli": 1,
     "profile_curves": 1.5, "profile_sidecar": 1.5,  # profile stage: treatments; sidecar schema
     "profile_read": 1.6,  # profile stage: locating and reading the files (uses the sidecar)
     "profile_cache": 1.6,  # profile stage: cached fits (uses the treatments)
+    "architecture": 1.9,  # the validated architecture without pydantic, as the simulation reads it
     "manifest": 2, "profile": 2,
     "fmu": 3,
     "roles": 4, "model_exchange": 4,
@@ -58,6 +61,7 @@ STAGE = {
 #: manifest or as a system fragment) is read by vib.ssp, which builds manifest objects.
 ALLOWED_UPWARD = {
     ("manifest", "ssp"): "file-format dispatch of load_architecture and system includes",
+    ("architecture", "manifest"): "type annotations only (TYPE_CHECKING): the models an architecture holds",
 }
 
 

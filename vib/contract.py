@@ -31,6 +31,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from vib.literals import SCHEMA_VERSION, Domain, Interpolation
+
 __all__ = [
     "SCHEMA_VERSION",
     "Criteria",
@@ -51,13 +53,9 @@ __all__ = [
     "Weight",
 ]
 
-#: Version of the results contract written by this vib (see the module docstring).
-SCHEMA_VERSION = 2
-
-#: The power domains of probes, and the interpolants of the criteria (:mod:`vib.criteria`
-#: uses these; defined here so that reading results does not import scipy).
-Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
-Interpolation = Literal["linear", "cubic"]
+# SCHEMA_VERSION (the version of the results contract written by this vib, see the module
+# docstring), the power domains of probes and the interpolants of the criteria live in
+# vib.literals, which imports nothing: vib.criteria and vib.record use them without pydantic.
 
 #: A parameter value of a study run (``--set component.parameter=value``).
 Scalar = bool | int | float | str

@@ -90,8 +90,8 @@ import numpy as np
 import numpy.typing as npt
 from numpy.typing import NDArray
 
-from vib.contract import Domain, Interpolation
 from vib.errors import CriteriaError
+from vib.literals import Domain, Interpolation
 
 __all__ = [
     "DOMAINS",

@@ -5,6 +5,10 @@ the native kernel, SSP archives): into a temporary file in the destination folde
 into place (atomic on POSIX), so a reader never sees half a file and an interrupted write
 leaves the old file or nothing. ``mkstemp`` creates ``0o600`` files; the result gets
 ``0o666`` minus the umask (``0o777`` minus the umask for executables), as ``open()`` would.
+
+Also the checks of an output folder before any work is done (:func:`check_writable_folder`,
+:func:`check_run_folder`): ``vib run``'s parent makes them without importing numpy or
+pydantic (:mod:`vib.record` re-exports them).
 """
 
 from __future__ import annotations
@@ -16,6 +20,8 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
+
+from vib.errors import VibError
 
 __all__ = ["atomic_write", "atomic_write_bytes", "current_umask", "file_mode"]
 
@@ -62,3 +68,59 @@ def atomic_write_bytes(path: Path, data: bytes | memoryview, *, executable: bool
     """Write ``data`` (bytes, or a view of a buffer such as pyarrow's) to ``path`` atomically
     (see :func:`atomic_write`)."""
     atomic_write(path, lambda f: f.write(data), executable=executable)
+
+
+def check_writable_folder(folder: Path, what: str = "output folder") -> None:
+    """Refuse an output folder that cannot be created or written, before any work is done.
+
+    Walks up to the first existing ancestor: it must be a folder (not a file), and a
+    temporary file must be creatable in it (in ``folder`` itself when it exists). Creating
+    a file is the only test that also holds for root (who passes permission checks) and
+    for read-only file systems; nothing is left behind.
+
+    Raises
+    ------
+    VibError
+        ``<folder>: cannot write the <what>: <reason>``.
+    """
+    folder = Path(folder)
+
+    reason = None
+    probe = folder
+    while not probe.exists():
+        if probe.is_symlink():  # a dangling symlink
+            reason = f"{probe} is a symbolic link to nothing"
+            break
+        parent = probe.parent
+        if parent == probe:
+            break
+        probe = parent
+    if reason is None and probe.exists() and not probe.is_dir():
+        reason = f"{probe} is a file, not a folder" if probe != folder else "it is a file, not a folder"
+    if reason is None:
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=".vib-write-test.", dir=probe)
+        except OSError as e:
+            reason = f"{probe}: {e.strerror or e}"
+    if reason is not None:
+        msg = f"{folder}: cannot write the {what}: {reason}"
+        raise VibError(msg)
+    os.close(fd)
+    Path(tmp).unlink(missing_ok=True)
+
+
+def check_run_folder(out_dir: Path, *, force: bool) -> None:
+    """Refuse a folder that already holds a run (unless ``force``) or is not a folder.
+
+    Raises
+    ------
+    VibError
+        Naming the folder and the file found.
+    """
+    existing = [p for p in (out_dir / "timeseries.parquet", out_dir / "summary.json") if p.exists()]
+    if existing and not force:
+        msg = f"{out_dir}: already holds a run ({existing[0].name}); use --force to overwrite it"
+        raise VibError(msg)
+    if out_dir.exists() and not out_dir.is_dir():
+        msg = f"{out_dir}: exists and is not a folder"
+        raise VibError(msg)

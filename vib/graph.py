@@ -24,15 +24,19 @@ import difflib
 import logging
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from vib.architecture import Architecture, interface_for, split_ref
 from vib.errors import Problem, UnitError, WiringError
 from vib.fmu import ModelInfo, VariableInfo, exchangeable, resolve_element
-from vib.manifest import Architecture, Integrator, split_ref
 from vib.units import Unit, conversion, describe_dimensions, parse_unit, si_unit
+
+if TYPE_CHECKING:
+    from vib.architecture import Frozen
+    from vib.manifest import Integrator
 
 #: SI exponents (kg m s A K mol cd rad) of power and of mass flow
 _POWER = (1, 2, -3, 0, 0, 0, 0, 0)
@@ -145,7 +149,7 @@ class ComponentPlan:
     parameters: Mapping[str, float | int | bool | str]
     #: FMI interface to run ("cs" or "me") and the model-exchange solver settings
     interface: Literal["cs", "me"] = "cs"
-    integrator: Integrator | None = None
+    integrator: Integrator | Frozen | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -1196,7 +1200,7 @@ def wire(
         architecture=arch,
         components=tuple(
             ComponentPlan(name, infos[name], {decl.map.get(k, k): v for k, v in decl.parameters.items()},
-                          decl.interface_for(infos[name].interfaces), decl.integrator)
+                          interface_for(decl, infos[name].interfaces), decl.integrator)
             for name, decl in arch.components.items()
         ),
         slot_names=tuple(b.slot_names),

@@ -18,11 +18,7 @@ names may contain dots, e.g. Modelica's ``shaft.tau``).
 
 from __future__ import annotations
 
-import difflib
 import hashlib
-import json
-import math
-import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -39,9 +35,27 @@ from pydantic import (
 )
 
 from vib import yamlio
+from vib.architecture import (
+    MAX_STEPS,
+    Architecture,
+    Domain,
+    Frozen,
+    Scalar,
+    env_limit,
+    finite_scalar,
+    interface_for,
+    interval_problems,
+    max_steps,
+    replaced,
+    split_ref,
+    suggestion,
+)
 from vib.errors import ManifestError, Problem
 
 __all__ = [
+    "MAX_ITERATIONS",
+    "MAX_STEPS",
+    "MAX_SYSTEMS",
     "Architecture",
     "ComponentDecl",
     "ConnectionDecl",
@@ -52,6 +66,7 @@ __all__ = [
     "NodeInput",
     "ProbeDecl",
     "check_references",
+    "frozen",
     "interval_problems",
     "load_architecture",
     "max_steps",
@@ -60,32 +75,16 @@ __all__ = [
     "split_ref",
 ]
 
-Domain = Literal["electric", "mechanical", "hydraulic", "pneumatic"]
-Scalar = float | int | bool | str
 
-#: Most communication steps a run may have (``VIB_MAX_STEPS`` overrides; README "Limits"):
-#: a step far too small for its interval is an error, not an allocation failure.
-MAX_STEPS = 1_000_000_000
 #: Most Newton/Broyden iterations per loop solve a manifest may ask for.
 MAX_ITERATIONS = 10_000
-
-
-def _finite_scalar(value: Scalar) -> Scalar:
-    if isinstance(value, float) and not math.isfinite(value):
-        msg = f"a parameter value must be a finite number (got {value!r})"
-        raise ValueError(msg)
-    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 64:
-        # the widest FMI integer is 64 bits, and a float is at most ~1.8e308
-        msg = f"integer parameter value out of range: {value.bit_length()} bits, at most 64"
-        raise ValueError(msg)
-    return value
 
 
 # A real number: finite, and not a bool or a string ("step: true" is not 1.0 s). YAML ints
 # are accepted (strict pydantic floats take ints).
 Real = Annotated[float, Field(strict=True, allow_inf_nan=False)]
 Count = Annotated[int, Field(strict=True)]
-ParameterValue = Annotated[Scalar, AfterValidator(_finite_scalar)]
+ParameterValue = Annotated[Scalar, AfterValidator(finite_scalar)]
 
 _FROZEN = ConfigDict(extra="forbid", frozen=True)
 #: The file models that only some manifests validate (_Body is never validated itself; a
@@ -93,12 +92,6 @@ _FROZEN = ConfigDict(extra="forbid", frozen=True)
 #: vib run's start-up). The models inside them are built at import: the digest of every
 #: architecture dumps them.
 _ON_FIRST_USE = ConfigDict(extra="forbid", frozen=True, defer_build=True)
-
-
-def split_ref(ref: str) -> tuple[str, str]:
-    """Split ``instance.variable`` at the first dot; a bare name is a node (variable '')."""
-    instance, _, variable = ref.partition(".")
-    return instance, variable
 
 
 def _parse_arrow(value: Any) -> Any:
@@ -219,9 +212,7 @@ class ComponentDecl(BaseModel):
 
     def interface_for(self, offered: tuple[str, ...]) -> Literal["cs", "me"]:
         """The interface to run: the one asked for, else cs when offered, else me."""
-        if self.interface is not None:
-            return self.interface
-        return "cs" if "cs" in offered or "me" not in offered else "me"
+        return interface_for(self, offered)
     mass: MassDecl | None = Field(None, description="equipment mass, for the weight criterion")
 
 
@@ -343,129 +334,27 @@ class _SystemFile(_Body):
     )
 
 
-@dataclass(frozen=True, slots=True)
-class Architecture:
-    """A flattened, validated architecture (systems expanded, paths absolute).
+def frozen(arch: Architecture) -> Architecture:
+    """``arch`` with every manifest model as a :class:`~vib.architecture.Frozen` value.
 
-    Attributes
-    ----------
-    sources
-        ``dotted field -> (file, line)`` for error messages of later stages, e.g.
-        ``"components.gen.parameters.R" -> ("arch.yaml", 12)``.
+    The same fields, dumps and digest, no pydantic class: what an isolated child that has
+    not imported this module can unpickle and run (``vib run``, :mod:`vib.architecture`).
     """
-
-    name: str
-    description: str
-    path: Path
-    profile: Path | None
-    grid: Grid
-    solver: Solver
-    record: Record
-    components: Mapping[str, ComponentDecl]
-    fmu_paths: Mapping[str, Path | None]
-    nodes: Mapping[str, NodeDecl]
-    connections: tuple[ConnectionDecl, ...]
-    inputs: tuple[InputBinding, ...]
-    probes: Mapping[str, ProbeDecl]
-    fuel: tuple[str, ...]
-    baseline_fuel: tuple[str, ...]
-    files: tuple[Path, ...]
-    sources: Mapping[str, tuple[str, int]] = field(default_factory=dict, compare=False)
-    labels: Mapping[str, str] = field(default_factory=dict, compare=False)
-
-    def where(self, loc: str) -> tuple[str | None, int | None]:
-        """Return (file, line) of a dotted field, falling back to its closest parent."""
-        key = loc
-        while key:
-            if key in self.sources:
-                return self.sources[key]
-            key = key.rpartition(".")[0]
-        return str(self.path), None
-
-    def problem(self, loc: str, message: str) -> Problem:
-        """Build a :class:`Problem` located at a dotted manifest field."""
-        path, line = self.where(loc)
-        key = loc
-        while key and key not in self.labels:
-            key = key.rpartition(".")[0]
-        label = self.labels[key] + loc[len(key):] if key else loc
-        return Problem(message, path=path, line=line, loc=label)
-
-    def canonical(self) -> dict[str, Any]:
-        """A JSON-able description that identifies the architecture (for hashing)."""
-        return {
-            "name": self.name,
-            "grid": self.grid.model_dump(),
-            "solver": self.solver.model_dump(),
-            "record": self.record.model_dump(),
-            "components": {
-                k: {**v.model_dump(), "fmu_path": str(self.fmu_paths[k] or "")}
-                for k, v in sorted(self.components.items())
-            },
-            "nodes": {k: v.model_dump() for k, v in sorted(self.nodes.items())},
-            "connections": [c.model_dump() for c in self.connections],
-            "inputs": [b.model_dump() for b in self.inputs],
-            "probes": {k: v.model_dump() for k, v in sorted(self.probes.items())},
-            "fuel": list(self.fuel),
-            "baseline_fuel": list(self.baseline_fuel),
-            "profile": str(self.profile) if self.profile else None,
-        }
-
-    def digest(self) -> str:
-        """SHA-256 of the canonical description after includes."""
-        text = json.dumps(self.canonical(), sort_keys=True, default=str)
-        return hashlib.sha256(text.encode()).hexdigest()
-
-    def recording_all(self) -> Architecture:
-        """Return a copy that records every exchanged signal (``record.signals: all``)."""
-        return _replace(self, record=self.record.model_copy(update={"signals": "all"}))
-
-    def with_fmi_version(self, version: int) -> Architecture:
-        """Return a copy whose reference-FMU components use FMI ``version`` (2 or 3)."""
-        components = {
-            name: decl.model_copy(update={"fmi_version": version}) if self.fmu_paths[name] is None else decl
-            for name, decl in self.components.items()
-        }
-        return _replace(self, components=components)
-
-    def with_parameters(self, overrides: Mapping[str, Scalar]) -> Architecture:
-        """Return a copy with ``component.parameter`` start values overridden."""
-        components = dict(self.components)
-        problems = []
-        for key, value in overrides.items():
-            comp, var = split_ref(key)
-            if comp not in components or not var:
-                problems.append(
-                    Problem(
-                        f"unknown component in parameter override {key!r}"
-                        + _suggest(comp, components),
-                        path=str(self.path),
-                    )
-                )
-                continue
-            try:
-                _finite_scalar(value)
-            except ValueError as e:
-                problems.append(
-                    Problem(f"parameter override {key!r}: {e}", path=str(self.path))
-                )
-                continue
-            decl = components[comp]
-            components[comp] = decl.model_copy(update={"parameters": {**decl.parameters, var: value}})
-        if problems:
-            raise ManifestError(problems)
-        return _replace(self, components=components)
+    changes = {name: _frozen(getattr(arch, name)) for name in Architecture.__dataclass_fields__}
+    return Architecture(**changes)
 
 
-def _replace(arch: Architecture, **changes: Any) -> Architecture:
-    values = {name: getattr(arch, name) for name in Architecture.__dataclass_fields__}
-    values.update(changes)
-    return Architecture(**values)
-
-
-def _suggest(name: str, choices: Any) -> str:
-    close = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
-    return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
+def _frozen(value: Any) -> Any:
+    if isinstance(value, BaseModel):
+        fields = {name: _frozen(getattr(value, name)) for name in type(value).model_fields}
+        return Frozen(type(value).__name__, fields, value.model_dump())
+    if isinstance(value, tuple):
+        return tuple(_frozen(v) for v in value)
+    if isinstance(value, list):
+        return [_frozen(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _frozen(v) for k, v in value.items()}
+    return value
 
 
 # ---------------------------------------------------------------------------------------
@@ -714,7 +603,7 @@ def _load_point(path: Path, data: dict[str, Any], lines: Mapping[tuple[Any, ...]
     if not template.exists():
         raise ManifestError([Problem(f"template not found: {template}", str(path), lines.get(("template",)), "template")])
     base = load_architecture(template, substitutions=subs)
-    arch = _replace(base, name=point.name, description=point.description or base.description,
+    arch = replaced(base, name=point.name, description=point.description or base.description,
                     path=path, files=(path, *base.files))
     return arch.with_parameters(point.parameters) if point.parameters else arch
 
@@ -746,7 +635,7 @@ def _substitute(
                 slot = text[1:-1]
                 if slot not in substitutions:
                     problems.append(Problem(
-                        f"no variant given for slot '{slot}'" + _suggest(slot, substitutions),
+                        f"no variant given for slot '{slot}'" + suggestion(slot, substitutions),
                         path=str(path), line=lines.get(("systems", name, "file")), loc=f"systems.{name}.file",
                     ))
                 else:
@@ -879,7 +768,7 @@ def _flatten(
                 flat.problems.append(
                     Problem(
                         f"unknown component {comp!r} in system '{sub.system}'"
-                        + _suggest(comp, sub.components),
+                        + suggestion(comp, sub.components),
                         path=file,
                         line=lines.get(("systems", sys_name, "parameters", k)),
                         loc=f"systems.{sys_name}.parameters.{k}",
@@ -904,7 +793,7 @@ def _flatten(
                 flat.problems.append(
                     Problem(
                         f"system instance '{inst}' has no port {var!r}"
-                        + _suggest(var, port_map)
+                        + suggestion(var, port_map)
                         + (f"; ports: {', '.join(sorted(port_map))}" if port_map else "; it has no ports"),
                         path=file,
                         line=flat.sources.get(loc, (file, None))[1],
@@ -1021,21 +910,7 @@ MAX_SYSTEMS = 10_000
 
 def max_systems() -> int:
     """The most system instances once includes are expanded: :data:`MAX_SYSTEMS` or ``VIB_MAX_SYSTEMS``."""
-    return _env_limit("VIB_MAX_SYSTEMS", MAX_SYSTEMS)
-
-
-def _env_limit(name: str, default: int) -> int:
-    text = os.environ.get(name, "").strip()
-    if not text:
-        return default
-    try:
-        value = int(float(text.replace("_", "")))
-    except (ValueError, OverflowError):
-        value = 0
-    if value <= 0:
-        msg = f"environment variable {name} must be a positive integer (got {text!r})"
-        raise ManifestError([Problem(msg)])
-    return value
+    return env_limit("VIB_MAX_SYSTEMS", MAX_SYSTEMS)
 
 
 def _prefix_ref(ref: str, prefix: str) -> str:
@@ -1057,12 +932,12 @@ def check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
                 problems.append(
                     arch.problem(
                         loc,
-                        f"unknown node {inst!r}" + _suggest(inst, [*nodes, *comps])
+                        f"unknown node {inst!r}" + suggestion(inst, [*nodes, *comps])
                         + " (a variable is written 'instance.variable')",
                     )
                 )
         elif inst not in comps:
-            problems.append(arch.problem(loc, f"unknown component {inst!r}" + _suggest(inst, comps)))
+            problems.append(arch.problem(loc, f"unknown component {inst!r}" + suggestion(inst, comps)))
 
     def check_target(ref: str, loc: str) -> None:
         if ref in reported:
@@ -1073,7 +948,7 @@ def check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
                 arch.problem(loc, f"target {ref!r} must be 'instance.variable' (an FMU input)")
             )
         elif inst not in comps:
-            problems.append(arch.problem(loc, f"unknown component {inst!r}" + _suggest(inst, comps)))
+            problems.append(arch.problem(loc, f"unknown component {inst!r}" + suggestion(inst, comps)))
 
     for name, node in nodes.items():
         for i, ni in enumerate(node.inputs):
@@ -1106,52 +981,3 @@ def check_references(arch: Architecture, reported: set[str]) -> list[Problem]:
     return problems
 
 
-def max_steps() -> int:
-    """The most communication steps a run may have: :data:`MAX_STEPS` or ``VIB_MAX_STEPS``.
-
-    Raises
-    ------
-    ManifestError
-        If ``VIB_MAX_STEPS`` is set but not a positive integer.
-    """
-    return _env_limit("VIB_MAX_STEPS", MAX_STEPS)
-
-
-# A window longer than the run by this relative amount is the whole run (as in criteria).
-_WINDOW_SLACK = 8.0 * 2.0**-52
-
-
-def interval_problems(
-    arch: Architecture, start: float, stop: float, step: float, *, steps: bool = True,
-    windows: bool = True,
-) -> list[Problem]:
-    """Problems of running ``arch`` on the interval ``[start, stop]`` with ``step`` [s].
-
-    With ``steps``, the number of steps (at most :func:`max_steps`); with ``windows``, every probe's
-    window (not longer than the run), each located at its manifest field. Call it once the
-    interval is known (``stop > start``, ``step > 0``, all finite): at load time when the
-    grid gives start and stop (steps only), and before simulating with the interval the
-    profile and overrides give.
-    """
-    problems = []
-    span = stop - start
-    n = span / step
-    limit = max_steps() if steps else 0
-    if steps and (not math.isfinite(n) or n > limit):
-        problems.append(
-            arch.problem(
-                "grid.step",
-                f"step {step!r} s gives {n:.3g} steps over [{start!r}, {stop!r}] s, more than "
-                f"the limit of {limit} steps (set VIB_MAX_STEPS to raise it)",
-            )
-        )
-    for name, probe in arch.probes.items() if windows else ():
-        if probe.window > span * (1.0 + _WINDOW_SLACK):
-            problems.append(
-                arch.problem(
-                    f"probes.{name}.window",
-                    f"window {probe.window!r} s is longer than the run, {span!r} s "
-                    f"(from {start!r} s to {stop!r} s)",
-                )
-            )
-    return problems

@@ -10,7 +10,10 @@ Parquet schema metadata), ``loops.parquet`` (per recorded point: ``<loop>.iterat
 Every one of these files is read and written here and only here, through the pydantic models
 of :mod:`vib.contract` (the on-disk contract, with its ``schema_version``). A file that does
 not match gives one :class:`~vib.errors.VibError` naming the file and the field; a folder of
-a newer schema names the vib that wrote it.
+a newer schema names the vib that wrote it. Importing this module imports neither pydantic
+nor numpy: :func:`write_series` (the Parquet files, whose metadata are
+:class:`~vib.contract.ParquetMeta`'s fields) runs in ``vib run``'s child, which has no
+pydantic, and :func:`complete_run` (the checked summary) in its parent.
 Files are written to a temporary name in the same folder and renamed into place; an
 existing run folder is never overwritten without ``force``.
 """
@@ -19,26 +22,30 @@ from __future__ import annotations
 
 import json
 import logging
-import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar, cast
 
-import numpy as np
-import numpy.typing as npt
-from pydantic import BaseModel, ValidationError
-
 from vib import __version__
-from vib.contract import SCHEMA_VERSION, ParquetMeta, RunError, RunSummary, StudyState
 from vib.errors import VibError
-from vib.fileio import atomic_write_bytes, current_umask, file_mode
+from vib.fileio import (
+    atomic_write_bytes,
+    check_run_folder,
+    check_writable_folder,
+    current_umask,
+    file_mode,
+)
+from vib.literals import SCHEMA_VERSION
 
 if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
     import pandas as pd
+    from pydantic import BaseModel, ValidationError
 
-    from vib.manifest import Architecture
+    from vib.architecture import Architecture
+    from vib.contract import ParquetMeta, RunError, RunSummary, StudyState
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -47,6 +54,7 @@ __all__ = [
     "atomic_write_bytes",
     "check_run_folder",
     "check_writable_folder",
+    "complete_run",
     "current_umask",
     "file_mode",
     "read_parquet_meta",
@@ -57,13 +65,15 @@ __all__ = [
     "summary_model",
     "write_run",
     "write_run_error",
+    "write_series",
     "write_study_state",
     "write_summary",
 ]
 
-_M = TypeVar("_M", bound=BaseModel)
+_M = TypeVar("_M", bound="BaseModel")
 
-FloatArray = npt.NDArray[np.float64]
+if TYPE_CHECKING:
+    FloatArray = npt.NDArray[np.float64]
 
 _log = logging.getLogger(__name__)
 
@@ -162,62 +172,6 @@ class SavedRun:
     loops: pd.DataFrame | None = None
 
 
-def check_writable_folder(folder: Path, what: str = "output folder") -> None:
-    """Refuse an output folder that cannot be created or written, before any work is done.
-
-    Walks up to the first existing ancestor: it must be a folder (not a file), and a
-    temporary file must be creatable in it (in ``folder`` itself when it exists). Creating
-    a file is the only test that also holds for root (who passes permission checks) and
-    for read-only file systems; nothing is left behind.
-
-    Raises
-    ------
-    VibError
-        ``<folder>: cannot write the <what>: <reason>``.
-    """
-    folder = Path(folder)
-
-    reason = None
-    probe = folder
-    while not probe.exists():
-        if probe.is_symlink():  # a dangling symlink
-            reason = f"{probe} is a symbolic link to nothing"
-            break
-        parent = probe.parent
-        if parent == probe:
-            break
-        probe = parent
-    if reason is None and probe.exists() and not probe.is_dir():
-        reason = f"{probe} is a file, not a folder" if probe != folder else "it is a file, not a folder"
-    if reason is None:
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=".vib-write-test.", dir=probe)
-        except OSError as e:
-            reason = f"{probe}: {e.strerror or e}"
-    if reason is not None:
-        msg = f"{folder}: cannot write the {what}: {reason}"
-        raise VibError(msg)
-    os.close(fd)
-    Path(tmp).unlink(missing_ok=True)
-
-
-def check_run_folder(out_dir: Path, *, force: bool) -> None:
-    """Refuse a folder that already holds a run (unless ``force``) or is not a folder.
-
-    Raises
-    ------
-    VibError
-        Naming the folder and the file found.
-    """
-    existing = [p for p in (out_dir / "timeseries.parquet", out_dir / "summary.json") if p.exists()]
-    if existing and not force:
-        msg = f"{out_dir}: already holds a run ({existing[0].name}); use --force to overwrite it"
-        raise VibError(msg)
-    if out_dir.exists() and not out_dir.is_dir():
-        msg = f"{out_dir}: exists and is not a folder"
-        raise VibError(msg)
-
-
 def write_run(
     result: RunResult, out_dir: Path, summary: Mapping[str, Any] | RunSummary, *, force: bool = False
 ) -> Path:
@@ -233,20 +187,38 @@ def write_run(
     ValueError
         If ``summary`` does not match the contract (a bug in its writer), naming the field.
     """
-    import pyarrow as pa  # pyarrow only when a run is written or read
+    from vib.contract import ParquetMeta
 
     out_dir = Path(out_dir)
     model = _summary_to_write(summary, out_dir / "summary.json", SCHEMA_VERSION)
+    ParquetMeta(schema_version=SCHEMA_VERSION, vib_version=__version__, units=dict(zip(result.columns, result.units, strict=True)),
+                loops=list(result.loop_names))  # the metadata write_series writes, checked  # fmt: skip
+    write_series(result, out_dir, force=force)
+    _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
+    return out_dir
+
+
+def write_series(result: RunResult, out_dir: Path, *, force: bool = False) -> Path:
+    """Write ``timeseries.parquet`` and ``loops.parquet`` of a run into ``out_dir``.
+
+    The first part of :func:`write_run`, without pydantic (``vib run``'s isolated child
+    writes these while its parent checks the summary and writes it with
+    :func:`complete_run`). The folder is not a finished run until ``summary.json`` is in it.
+
+    Raises
+    ------
+    VibError
+        If ``out_dir`` already holds a run and ``force`` is false.
+    """
+    import pyarrow as pa  # pyarrow only when a run is written or read
+
+    out_dir = Path(out_dir)
     check_run_folder(out_dir, force=force)
     out_dir.mkdir(parents=True, exist_ok=True)
     arrays = [_arrow(result.time)] + [_arrow(result.values[:, j]) for j in range(len(result.columns))]  # noqa: PD011 - numpy
-    meta = ParquetMeta(
-        schema_version=SCHEMA_VERSION,
-        vib_version=__version__,
-        units=dict(zip(result.columns, result.units, strict=True)),
-        loops=list(result.loop_names),
-    )
-    table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(_parquet_meta(meta))
+    meta = _parquet_meta(SCHEMA_VERSION, __version__, dict(zip(result.columns, result.units, strict=True)),
+                         list(result.loop_names))  # fmt: skip
+    table = pa.Table.from_arrays(arrays, names=["time", *result.columns]).replace_schema_metadata(meta)
     atomic_write_bytes(out_dir / "timeseries.parquet", memoryview(_parquet_buffer(table)))
     # per recorded point: Newton iterations and residual of every loop, node residuals
     names = ["time"]
@@ -258,8 +230,26 @@ def write_run(
         names.append(f"{node}.residual")
         stats.append(_arrow(result.node_residuals[:, j]))
     atomic_write_bytes(out_dir / "loops.parquet", memoryview(_parquet_buffer(pa.Table.from_arrays(stats, names=names))))
-    _write_model(out_dir / "summary.json", model)  # last: it marks the run complete
     return out_dir
+
+
+def complete_run(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> RunSummary:
+    """Write ``summary.json`` of a run whose Parquet files :func:`write_series` wrote.
+
+    The same check and file as the end of :func:`write_run` (the summary at this vib's
+    :data:`SCHEMA_VERSION`); written last, it marks the run complete. A summary that does not
+    match the contract (a bug in its writer) leaves the folder without one, as an
+    interrupted run would.
+
+    Raises
+    ------
+    ValueError
+        If ``summary`` does not match :class:`vib.contract.RunSummary`, naming the field.
+    """
+    target = Path(out_dir) / "summary.json"
+    model = _summary_to_write(summary, target, SCHEMA_VERSION)
+    _write_model(target, model)
+    return model
 
 
 #: The Parquet encoding of floating-point columns (every recorded signal, the time, the
@@ -332,6 +322,7 @@ def _arrow(values: npt.NDArray[Any]) -> Any:
     0.8 s, more than a short run); a native-endian number column is wrapped as the same
     array (same type, same buffer, no copy: the Parquet bytes are identical) instead.
     """
+    import numpy as np
     import pyarrow as pa
 
     a = np.ascontiguousarray(values)
@@ -370,6 +361,10 @@ def summary_model(summary: Mapping[str, Any] | RunSummary) -> RunSummary:
 
 
 def _summary_to_write(summary: Mapping[str, Any] | RunSummary, target: Path | None, version: int | None) -> RunSummary:
+    from pydantic import ValidationError
+
+    from vib.contract import RunSummary
+
     if isinstance(summary, RunSummary) and version is None:
         return summary
     data = summary.as_json() if isinstance(summary, RunSummary) else dict(summary)
@@ -388,12 +383,14 @@ def _write_model(target: Path, model: BaseModel) -> None:
     atomic_write_bytes(target, (json.dumps(data, indent=2) + "\n").encode())
 
 
-def _parquet_meta(meta: ParquetMeta) -> dict[bytes, bytes]:
+def _parquet_meta(schema_version: int, vib_version: str | None, units: Mapping[str, str],
+                  loops: list[str]) -> dict[bytes, bytes]:  # fmt: skip
+    """The Parquet schema metadata of :class:`vib.contract.ParquetMeta`'s fields."""
     return {
-        b"vib.units": json.dumps(meta.units).encode(),
-        b"vib.loops": json.dumps(meta.loops).encode(),
-        b"vib.schema": str(meta.schema_version).encode(),
-        b"vib.version": (meta.vib_version or "?").encode(),
+        b"vib.units": json.dumps(units).encode(),
+        b"vib.loops": json.dumps(loops).encode(),
+        b"vib.schema": str(schema_version).encode(),
+        b"vib.version": (vib_version or "?").encode(),
     }
 
 
@@ -405,6 +402,10 @@ def write_study_state(out_dir: Path, state: Mapping[str, Any] | StudyState) -> S
     ValueError
         If ``state`` does not match :class:`vib.contract.StudyState`, naming the field.
     """
+    from pydantic import ValidationError
+
+    from vib.contract import StudyState
+
     target = Path(out_dir) / "study.json"
     data = state.as_json() if isinstance(state, StudyState) else dict(state)
     data = {"schema_version": SCHEMA_VERSION, "vib_version": __version__, **data}
@@ -419,6 +420,8 @@ def write_study_state(out_dir: Path, state: Mapping[str, Any] | StudyState) -> S
 
 def write_run_error(folder: Path, run_id: str, error: str | None) -> None:
     """Write ``error.json`` of a run that failed in a study."""
+    from vib.contract import RunError
+
     model = RunError(schema_version=SCHEMA_VERSION, vib_version=__version__, run_id=run_id, error=error)
     _write_model(Path(folder) / "error.json", model)
 
@@ -474,6 +477,8 @@ def _schema_of(path: Path, version: Any, written_by: str) -> int:
 
 
 def _validated(model: type[_M], data: dict[str, Any], path: Path, version: int, written_by: str) -> _M:
+    from pydantic import ValidationError
+
     try:
         return model.model_validate_json(json.dumps(data))  # JSON mode: arrays for tuples
     except ValidationError as e:
@@ -508,6 +513,8 @@ def read_summary(path: str | Path) -> RunSummary:
     data = _read_object(path, "run summary")
     written_by = _writer(data, "provenance", "vib_version")
     version = _schema_of(path, data.get("schema_version", 1), written_by)
+    from vib.contract import RunSummary
+
     return _validated(RunSummary, data, path, version, written_by)
 
 
@@ -526,6 +533,8 @@ def read_study_state(study_dir: str | Path) -> StudyState:
     data = _read_object(path, "study state")
     written_by = _writer(data, "vib_version")
     version = _schema_of(path, data.get("schema_version", 1), written_by)
+    from vib.contract import StudyState
+
     return _validated(StudyState, data, path, version, written_by)
 
 
@@ -543,6 +552,8 @@ def read_run_error(folder: str | Path) -> RunError | None:
     data = _read_object(path, "run error")
     written_by = _writer(data, "vib_version")
     version = _schema_of(path, data.get("schema_version", 1), written_by)
+    from vib.contract import RunError
+
     return _validated(RunError, data, path, version, written_by)
 
 
@@ -576,6 +587,8 @@ def _read_parquet_meta(path: Path, raw: Mapping[bytes, bytes] | None) -> Parquet
                 raise VibError(msg) from e
     if b"vib.version" in raw:
         data["vib_version"] = written_by
+    from vib.contract import ParquetMeta
+
     return _validated(ParquetMeta, data, path, version, written_by)
 
 

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from vib import __version__
+from vib.architecture import Architecture, interface_for, interval_problems
 from vib.archive import inspect_archive
 from vib.criteria import criteria_summary, power_criteria
 from vib.engine import simulate_wired
@@ -26,8 +27,7 @@ from vib.errors import FMUBuildError, FMULoadError, ManifestError, Problem, VibE
 from vib.fmu import ModelInfo, read_model_info, resolve_fmu
 from vib.fuel import run_breakdown, weight_criterion
 from vib.graph import WiredSystem, wire
-from vib.manifest import Architecture, interval_problems, load_architecture
-from vib.record import RunResult, SavedRun, check_run_folder, write_run
+from vib.record import RunResult, SavedRun, check_run_folder, write_run, write_series
 from vib.stepping import ComponentFactory, Grid, make_grid
 
 if TYPE_CHECKING:  # vib.profile (and its readers) only for a run with a profile
@@ -43,6 +43,14 @@ __all__ = [
 ]
 
 _log = logging.getLogger(__name__)
+
+
+def load_architecture(path: str | Path, *, substitutions: Mapping[str, str] | None = None) -> Architecture:
+    """:func:`vib.manifest.load_architecture` (pydantic and PyYAML are imported on first use:
+    a run of an architecture that was loaded elsewhere needs neither, see :mod:`vib.architecture`)."""
+    from vib.manifest import load_architecture as load
+
+    return load(path, substitutions=substitutions)
 
 
 def load_components(arch: Architecture, *, checked: dict[Any, Any] | None = None) -> dict[str, ModelInfo]:
@@ -92,7 +100,7 @@ def load_components(arch: Architecture, *, checked: dict[Any, Any] | None = None
                 f"{info.path.name} offers no {asked} (it offers {info.interface_text})",
             ))
             continue
-        if decl.integrator is not None and decl.interface_for(info.interfaces) != "me":
+        if decl.integrator is not None and interface_for(decl, info.interfaces) != "me":
             problems.append(arch.problem(
                 f"components.{name}.integrator",
                 f"{info.path.name} runs as co-simulation; 'integrator' applies to model exchange "
@@ -390,13 +398,22 @@ def run_to_folder(
     *,
     profile: Profile | str | Path | None = None,
     force: bool = False,
+    complete: bool = True,
     **kwargs: Any,
 ) -> tuple[RunResult, dict[str, Any]]:
-    """Simulate and write ``timeseries.parquet`` + ``summary.json`` (``vib run``)."""
+    """Simulate and write ``timeseries.parquet`` + ``summary.json`` (``vib run``).
+
+    ``complete=False``: only the Parquet files (:func:`vib.record.write_series`); the caller
+    checks the summary and writes it with :func:`vib.record.complete_run` (``vib run``'s
+    parent, which has pydantic loaded: this process then needs none).
+    """
     out = Path(out_dir)
     check_run_folder(out, force=force)  # refuse before spending the simulation time
     result = simulate(manifest, profile, **kwargs)
     summary = run_summary(result)
-    write_run(result, out, summary, force=force)
+    if complete:
+        write_run(result, out, summary, force=force)
+    else:
+        write_series(result, out, force=force)
     return result, summary
 
