@@ -299,6 +299,85 @@ def test_child_temporary_files_are_removed(tmp_path: Path, monkeypatch: pytest.M
 
 
 # ---------------------------------------------------------------------------------------
+# a feed: the parent works while the child starts, and sends it a value
+
+
+def _fed_twice_over(extra: int) -> tuple[object, int]:
+    context = isolation_context()
+    assert context is not None
+    value = context.fed()
+    return value, extra
+
+
+def _fed_without_feed() -> object:
+    context = isolation_context()
+    assert context is not None
+    return context.fed()
+
+
+def _wait_to_be_fed() -> None:
+    context = isolation_context()
+    assert context is not None
+    context.fed()
+
+
+def test_a_feed_passes_its_value_to_the_child() -> None:
+    after: list[str] = []
+
+    def feed(send) -> None:
+        send({"arch": (1, 2.5, "x")})
+        after.append("went on after sending")
+
+    assert run_isolated(_fed_twice_over, 7, feed=feed) == ({"arch": (1, 2.5, "x")}, 7)
+    assert after == ["went on after sending"]
+
+
+def test_a_feed_larger_than_the_pipe_arrives_whole() -> None:
+    big = np.random.default_rng(3).normal(size=300_000)  # 2.4 MB: the pipe holds 64 KB
+
+    value, _ = run_isolated(_fed_twice_over, 0, feed=lambda send: send(big))
+    assert np.array_equal(value, big)
+
+
+def test_a_feed_that_raises_kills_the_child_and_raises_here(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """(A forked child, as vib run's: tests/test_startup.py, bad input refused in the feed.)"""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+
+    def feed(send) -> None:
+        raise ManifestError([Problem("unknown field", path="a.yaml", line=3, loc="grid.stpe")])
+
+    with pytest.raises(ManifestError, match=r"a.yaml:3: grid.stpe: unknown field"):
+        run_isolated(_wait_to_be_fed, feed=feed)
+    assert list(tmp_path.iterdir()) == []  # the child's folder is gone with it
+
+
+def test_a_feed_that_raises_after_sending_still_raises_here() -> None:
+    def feed(send) -> None:
+        send(1)
+        raise ValueError("after sending")
+
+    with pytest.raises(ValueError, match="after sending"):
+        run_isolated(_fed_twice_over, 0, feed=feed)
+
+
+def test_a_feed_must_send_once() -> None:
+    with pytest.raises(RuntimeError, match="returned without sending"):
+        run_isolated(_wait_to_be_fed, feed=lambda send: None)
+
+    def twice(send) -> None:
+        send(1)
+        send(2)
+
+    with pytest.raises(RuntimeError, match="sent twice"):
+        run_isolated(_wait_to_be_fed, feed=twice)
+
+
+def test_fed_without_a_feed_is_an_error_in_the_child() -> None:
+    with pytest.raises(RuntimeError, match="has no feed"):
+        run_isolated(_fed_without_feed)
+
+
+# ---------------------------------------------------------------------------------------
 # simulations with broken FMUs
 
 LOOP = """\

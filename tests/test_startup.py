@@ -72,7 +72,8 @@ def test_a_usage_error_imports_nothing_heavy() -> None:
 
 
 # ---------------------------------------------------------------------------------------
-# vib run: the parent stays light, its child loads, runs and reports (one interpreter start)
+# vib run: one interpreter start, two processes: the parent validates (pydantic, never
+# numpy or fmpy), its forked child imports the simulation meanwhile and runs it
 
 
 def _error_text(err: str, command: str) -> str:
@@ -89,12 +90,13 @@ def test_vib_run_loads_and_reports_in_its_child(build_env, tmp_path) -> None:
     out = tmp_path / "run"
     rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
     assert rc == 0, err
-    # pydantic (the manifest), numpy (the run folder's checks), fmpy: all in the child
-    assert heavy == []
+    # the manifest and the summary are checked here (pydantic); numpy, fmpy and pyarrow only
+    # in the child, which simulates and writes the Parquet files
+    assert heavy == ["pydantic"]
     assert (out / "summary.json").is_file()
     rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out), "--json"])
     assert rc == 2
-    assert heavy == []
+    assert heavy == []  # the folder is refused before the manifest is read
     assert _error_text(err, "run") == f"{out}: already holds a run (timeseries.parquet); use --force to overwrite it"
 
 
@@ -116,7 +118,7 @@ def test_vib_run_refuses_bad_input_as_validate_does(build_env, tmp_path, old: st
     out = tmp_path / "run"
     rc, heavy, err = _imported_by(["run", str(manifest), "--out", str(out)])
     assert (rc_v, rc) == (2, 2)
-    assert heavy == []
+    assert set(heavy) <= {"pydantic"}  # numpy, fmpy: only in the child
     assert _error_text(err, "run") == _error_text(err_v, "validate")
     assert not (out / "summary.json").exists()
 
@@ -134,22 +136,32 @@ connections:
   - {from: l2.P_el, to: l3.P_demand, gain: 0.5}
 """
 
-#: What a plain chain's run does not need: scipy (the kernel's BLAS capsules serve node sums
-#: and loops only, its spline check profiles only), pandas, the profile readers.
+#: What a plain chain's run does not need in the child: scipy (the kernel's BLAS capsules serve
+#: node sums and loops only, its spline check profiles only), pandas, the profile readers, and
+#: the manifest's validation (pydantic, PyYAML: the parent's, vib.architecture).
 NOT_FOR_A_PLAIN_CHAIN = ("scipy", "scipy.linalg", "scipy.interpolate", "pandas", "vib.profile", "vib.study",
-                         "pyarrow.parquet", "pyarrow.fs")  # fmt: skip
+                         "pyarrow.parquet", "pyarrow.fs", "pydantic", "yaml", "vib.manifest", "vib.contract",
+                         "vib.yamlio")  # fmt: skip
 
 
 def _child_modules(manifest: Path, out: Path) -> list[str]:
-    """Run ``vib run``'s child work (:func:`vib.cli.run_manifest_child`, what the forked child
-    calls) in a fresh interpreter; the modules of :data:`NOT_FOR_A_PLAIN_CHAIN` it imported."""
+    """``vib run``'s two processes in a fresh interpreter (:func:`vib.cli.run_manifest_child`
+    in the forked child, fed by the parent as ``vib run`` feeds it; the parent then writes the
+    summary): the modules of :data:`NOT_FOR_A_PLAIN_CHAIN` the child imported."""
     code = (
         "import json, sys\n"
         "from pathlib import Path\n"
-        "from vib.cli import run_manifest_child\n"
-        f"run_manifest_child(Path({str(manifest)!r}), None, Path({str(out)!r}), None, False, (None, None, None),"
-        " 'auto', False)\n"
-        f"print(json.dumps(sorted(m for m in {NOT_FOR_A_PLAIN_CHAIN!r} if m in sys.modules)))\n"
+        "from vib.cli import _run_feed, run_manifest_child\n"
+        "from vib.isolation import run_isolated\n"
+        "def child(*args):\n"
+        "    done = run_manifest_child(*args)\n"
+        f"    return done, sorted(m for m in {NOT_FOR_A_PLAIN_CHAIN!r} if m in sys.modules)\n"
+        f"out = Path({str(out)!r})\n"
+        "done, modules = run_isolated(child, out, None, False, (None, None, None), 'auto', fork=True,\n"
+        f"                            feed=_run_feed(Path({str(manifest)!r}), None, out, False))\n"
+        "from vib.record import complete_run\n"
+        "complete_run(out, done[3])\n"
+        "print(json.dumps(modules))\n"
     )
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
@@ -190,31 +202,6 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
     engine = json.loads((out / "summary.json").read_text())["run"]["engine"]
     assert engine["name"] == "native"
     assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
-
-
-@pytest.mark.parametrize("preset", [None, "some_plugin"])
-def test_the_run_child_skips_the_pydantic_plugin_search_unless_told(build_env, tmp_path, preset: str | None) -> None:
-    """vib run's child tells pydantic it uses no plugins (no scan of every distribution's entry
-    points), unless PYDANTIC_DISABLE_PLUGINS is set already: the user's value is kept."""
-    manifest = tmp_path / "plain.yaml"
-    manifest.write_text(PLAIN_CHAIN)
-    code = (
-        "import json, os\n"
-        "from pathlib import Path\n"
-        "from vib.cli import run_manifest_child\n"
-        f"run_manifest_child(Path({str(manifest)!r}), None, Path({str(tmp_path / 'run')!r}), None, False,"
-        " (None, None, None), 'auto', False)\n"
-        "print(json.dumps(os.environ.get('PYDANTIC_DISABLE_PLUGINS')))\n"
-    )
-    env = {k: v for k, v in os.environ.items() if k != "PYDANTIC_DISABLE_PLUGINS"}
-    env["PYTHONPATH"] = str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")
-    if preset is not None:
-        env["PYDANTIC_DISABLE_PLUGINS"] = preset
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
-                          timeout=300)  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout.strip().splitlines()[-1]) == (preset or "__all__")
-    assert (tmp_path / "run" / "summary.json").is_file()
 
 
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:

@@ -302,9 +302,13 @@ def _format_criteria(summary: RunSummary) -> str:
 
 def run_child(
     arch: Any, out: Path, profile: Path | None, force: bool, grid: tuple[float | None, float | None, float | None],
-    engine: str,
+    engine: str, *, complete: bool = True,
 ) -> tuple[str, int, float, dict[str, Any]]:
-    """``vib run``'s work in its isolated child: simulate, write the run folder, summarize."""
+    """``vib run``'s work in its isolated child: simulate, write the run folder, summarize.
+
+    ``complete=False``: the Parquet files only; the caller checks the summary and writes it
+    (:func:`vib.record.complete_run`).
+    """
     from vib.isolation import propose_grid_timeout, tracking
     from vib.simulation import run_to_folder
 
@@ -317,58 +321,81 @@ def run_child(
     start, stop, step = grid
     propose_grid_timeout(arch, prof, start, stop, step)
     result, summary = run_to_folder(
-        arch, out, profile=prof, force=force, start=start, stop=stop, step=step, engine=engine, **tracking(),
+        arch, out, profile=prof, force=force, start=start, stop=stop, step=step, engine=engine,
+        complete=complete, **tracking(),
     )
     return result.architecture.name, result.n_steps, result.wall_time, summary
 
 
 def run_manifest_child(
-    manifest: Path, fmi_version: int | None, out: Path, profile: Path | None, force: bool,
-    grid: tuple[float | None, float | None, float | None], engine: str, as_json: bool,
-) -> tuple[str, int, float, str]:
-    """All of ``vib run`` after its argument checks, in the isolated child.
+    out: Path, profile: Path | None, force: bool, grid: tuple[float | None, float | None, float | None], engine: str,
+) -> tuple[str, int, float, dict[str, Any]]:
+    """``vib run``'s simulation, in the isolated child, of the architecture its parent validates.
 
-    The parent imports neither pydantic nor numpy (one interpreter start: the child is forked
-    from it, :func:`vib.isolation.run_isolated` ``fork=True``): the run folder is checked,
-    the manifest loaded and validated here, in the order ``vib run`` always had (refused
-    before any simulation time is spent); bad input comes back as the same VibError. Returns
-    the architecture's name, the steps, the wall time and the text to print (the summary as
-    JSON, or the criteria table).
+    One interpreter starts, and its work is split over two processes (two cores): the
+    parent (:func:`_cmd_run`) forks this child as soon as the arguments are parsed
+    (:func:`vib.isolation.run_isolated` ``fork=True``), then checks the run folder and loads
+    and validates the manifest (pydantic, PyYAML) in the order ``vib run`` always had, while
+    this child imports numpy, fmpy, pyarrow and the simulation, none of which import
+    pydantic. The parent sends the architecture as :func:`vib.manifest.frozen` values
+    (:mod:`vib.architecture`); bad input is refused in the parent, before any simulation
+    time is spent (this child is then killed). The child simulates and writes the Parquet
+    files; the parent checks the summary and writes ``summary.json`` (last: it marks the
+    run complete). Returns the architecture's name, the steps, the wall time and the summary.
     """
     import gc
 
-    # Start-up (the modules, pydantic's validators, the manifest) allocates objects that stay
-    # alive: the cyclic collector's ~130 passes over them found ~1500 objects (0.35 MB of
-    # class-building leftovers) and cost 0.1-0.2 s, more than the stepping of a 10^5-step
-    # chain. It is off until the manifest is loaded and the modules of every run are
-    # imported; then what exists is frozen (never traversed again, the leftovers included:
-    # this is a one-run process) and it runs as usual for the simulation and after it.
+    from vib.isolation import isolation_context
+
+    # Start-up (the modules) allocates objects that stay alive: the cyclic collector's passes
+    # over them cost more than the stepping of a 10^5-step chain. It is off until the
+    # modules of every run are imported and the architecture is here; then what exists is
+    # frozen (never traversed again: this is a one-run process) and it runs as usual.
     enabled = gc.isenabled()
     gc.disable()
-    # pydantic looks for plugins when it builds its first validator: it reads the entry points
-    # of every installed distribution (6 ms here, more with a larger environment). vib's models
-    # use none, and this process is vib's own one-run child: it skips that search unless the
-    # user chose otherwise (the variable set, e.g. to a list of plugins to leave out). The
-    # validation and its errors are the same (a plugin only observes validations).
-    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     try:
-        from vib.manifest import load_architecture
-        from vib.record import check_run_folder, check_writable_folder, summary_model
-
-        check_run_folder(out, force=force)
-        check_writable_folder(out, "run folder")
-        arch = load_architecture(manifest)
-        if fmi_version:
-            arch = arch.with_fmi_version(fmi_version)
         for module in ("vib.simulation", "pyarrow"):  # the run's, and writing its folder
             importlib.import_module(module)
+        context = isolation_context()
+        if context is None:
+            msg = "run_manifest_child runs under vib.isolation.run_isolated(..., feed=...)"
+            raise RuntimeError(msg)
+        arch = context.fed()
     finally:
         gc.freeze()
         if enabled:
             gc.enable()
-    name, n_steps, wall, summary = run_child(arch, out, profile, force, grid, engine)
-    text = _json(summary) if as_json else _format_criteria(summary_model(summary))
-    return name, n_steps, wall, text
+    return run_child(arch, out, profile, force, grid, engine, complete=False)
+
+
+def _run_feed(manifest: Path, fmi_version: int | None, out: Path, force: bool) -> Callable[[Callable[[Any], None]], None]:
+    """What ``vib run``'s parent does while its child starts (see :func:`run_manifest_child`)."""
+
+    def feed(send: Callable[[Any], None]) -> None:
+        import gc
+
+        enabled = gc.isenabled()
+        gc.disable()  # class building and validation: nothing to collect
+        try:
+            from vib.fileio import check_run_folder, check_writable_folder
+
+            check_run_folder(out, force=force)
+            check_writable_folder(out, "run folder")
+            from vib.contract import RunSummary
+            from vib.manifest import frozen, load_architecture
+
+            arch = load_architecture(manifest)
+            if fmi_version:
+                arch = arch.with_fmi_version(fmi_version)
+            send(frozen(arch))
+            # while the child simulates: the summary's validator (built on first use), which
+            # checks the summary when the child is done
+            RunSummary.model_rebuild()
+        finally:
+            if enabled:
+                gc.enable()
+
+    return feed
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -379,20 +406,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.start is not None and args.stop is not None and args.stop <= args.start:
         msg = f"--stop {args.stop:g} must be after --start {args.start:g}"
         raise VibError(msg)
-    # in a child process: a crashing or hanging FMU ends the run with a message, not vib;
-    # it also checks the folder and loads the manifest (this process stays light)
+    # in a child process: a crashing or hanging FMU ends the run with a message, not vib; this
+    # process checks the folder and the manifest meanwhile (run_manifest_child)
     try:
-        name, n_steps, wall, text = run_isolated(
-            run_manifest_child, args.manifest, args.fmi_version, out, args.profile, args.force,
-            (args.start, args.stop, args.step), args.engine, args.json,
+        name, n_steps, wall, summary = run_isolated(
+            run_manifest_child, out, args.profile, args.force, (args.start, args.stop, args.step), args.engine,
             timeout=args.timeout, memory_limit_mb=args.memory_limit, fork=True,
+            feed=_run_feed(args.manifest, args.fmi_version, out, args.force),
         )
     except _run_failures() as e:
         print(f"vib run: the run failed: {e}", file=sys.stderr)
         return 1
-    if not args.json:
+    from vib.record import complete_run
+
+    model = complete_run(out, summary)
+    if args.json:
+        print(_json(summary))
+    else:
         print(f"{name}: {n_steps} steps in {wall:.2f} s -> {out}")
-    print(text)
+        print(_format_criteria(model))
     return 0
 
 

@@ -76,8 +76,8 @@ from vib.errors import FMUCallError, FMUCrashError, MemoryLimitError, RunTimeout
 from vib.fileio import current_umask
 
 if TYPE_CHECKING:
+    from vib.architecture import Architecture
     from vib.graph import ComponentPlan
-    from vib.manifest import Architecture
     from vib.record import RunResult
 
 __all__ = [
@@ -139,6 +139,22 @@ class IsolationContext:
 
     tracker: Tracker
     _conn: Connection
+    _feed: Connection | None = None
+
+    def fed(self) -> Any:
+        """The value the parent's ``feed`` sends (see :func:`run_isolated`); waits for it.
+
+        A child whose parent gives up (the feed raised: the parent kills it) or is gone
+        ends quietly here.
+        """
+        if self._feed is None:
+            msg = "this isolated run has no feed (run_isolated(..., feed=...))"
+            raise RuntimeError(msg)
+        try:
+            raw = self._feed.recv_bytes()
+        except (EOFError, OSError):
+            os._exit(1)
+        return pickle.loads(raw)  # from our own parent
 
     def announce(self, index: int, name: str, fmu: str | Path) -> None:
         """Tell the parent which instance and FMU file the tracker's ``index`` means.
@@ -306,6 +322,7 @@ def _child_main(
     temp_dir: str,
     umask: int,
     preload: tuple[str, ...] = (),
+    feed: Connection | None = None,
 ) -> None:
     global _CONTEXT  # one isolated run per child process
     os.umask(umask)  # the caller's, not the forkserver's of when it started
@@ -324,7 +341,7 @@ def _child_main(
         root.removeHandler(handler)
     root.addHandler(_PipeHandler(conn))
     root.setLevel(log_level)
-    _CONTEXT = IsolationContext(tracker, conn)
+    _CONTEXT = IsolationContext(tracker, conn, feed)
     try:
         for module in preload:  # a forked child: what the forkserver would have mapped already
             importlib.import_module(module)
@@ -492,6 +509,7 @@ def run_isolated(
     startup_timeout: float = STARTUP_TIMEOUT,
     cancel: threading.Event | None = None,
     fork: bool = False,
+    feed: Callable[[Callable[[Any], None]], None] | None = None,
     **kwargs: Any,
 ) -> T:
     """Run ``fn(*args, **kwargs)`` in a child process and return its result.
@@ -529,6 +547,14 @@ def run_isolated(
         simulation tree. The child then imports what ``fn`` needs itself; under a memory
         limit it first imports the forkserver's preload modules, so that the limit caps the
         same growth as in a forkserver child. Otherwise (a heavy process) the forkserver.
+    feed
+        Work of this process to do while the child starts: once the child runs,
+        ``feed(send)`` is called here, and ``send(value)`` (once) passes the picklable
+        ``value`` to the child, where :meth:`IsolationContext.fed` returns it; ``feed`` may
+        go on working after sending. ``vib run`` validates the manifest here while its
+        child imports the simulation (two cores). If ``feed`` raises, or returns without
+        sending, the child is killed and the exception (a ``RuntimeError`` for the latter)
+        is raised here.
 
     Returns
     -------
@@ -571,13 +597,14 @@ def run_isolated(
     preload = tuple(_PRELOAD[1:]) if forked and memory_limit_mb is not None else ()
     tracker = progress_tracker if progress_tracker is not None else _new_tracker(ctx)
     receiver, sender = ctx.Pipe(duplex=False)
+    feed_in, feed_out = ctx.Pipe(duplex=False) if feed is not None else (None, None)
     run = _Run(fn, limit, memory_limit_mb, auto=auto)
     temp_dir = tempfile.mkdtemp(prefix="vib-isolated-")
     process = ctx.Process(
         target=_child_main,
         args=(
             sender, tracker, fn, args, kwargs, memory_limit_mb, dict(os.environ),
-            logging.getLogger().getEffectiveLevel(), temp_dir, current_umask(), preload,
+            logging.getLogger().getEffectiveLevel(), temp_dir, current_umask(), preload, feed_in,
         ),
         name=f"vib-isolated-{getattr(fn, '__name__', 'run')}",
         daemon=True,
@@ -587,14 +614,22 @@ def run_isolated(
             process.start()
         finally:
             sender.close()
+            if feed_in is not None:
+                feed_in.close()
     except BaseException:
         shutil.rmtree(temp_dir, ignore_errors=True)
+        if feed_out is not None:
+            feed_out.close()
         raise
     started = _time.monotonic()
     ready_at: float | None = None
     killed: float | None = None  # the limit that killed the child
     cancelled = False
+    feeding: threading.Thread | None = None
     try:
+        if feed is not None:
+            assert feed_out is not None
+            feeding = _feed_child(feed, feed_out)
         while run.outcome is None:
             now = _time.monotonic()
             if ready_at is None and (run.ready or not math.isnan(float(tracker.time))):
@@ -632,6 +667,10 @@ def run_isolated(
         if process.is_alive():
             process.kill()
             process.join()
+        if feed_out is not None:
+            feed_out.close()  # a send still blocked on the pipe ends (the child is gone)
+        if feeding is not None:
+            feeding.join(_EXIT_GRACE)  # a daemon thread: never holds this process up
         receiver.close()
         exitcode = process.exitcode
         process.close()
@@ -640,6 +679,36 @@ def run_isolated(
         raise KeyboardInterrupt
     result: T = _conclude(run, tracker, killed, exitcode)  # fn's value, unpickled
     return result
+
+
+def _feed_child(feed: Callable[[Callable[[Any], None]], None], out: Connection) -> threading.Thread:
+    """Call ``feed(send)`` (see :func:`run_isolated`); the value goes to the child from a thread.
+
+    The value may be larger than the pipe holds: a thread writes it while the child reads
+    it, so that this process is free to go on (with ``feed``, then the run's messages).
+    Returns that thread.
+    """
+    threads: list[threading.Thread] = []
+
+    def send(value: Any) -> None:
+        if threads:
+            msg = "an isolated run's feed sent twice"
+            raise RuntimeError(msg)
+        payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+
+        def write() -> None:
+            with contextlib.suppress(OSError):  # the child died or was killed meanwhile
+                out.send_bytes(payload)
+
+        thread = threading.Thread(target=write, name="vib-isolated-feed", daemon=True)
+        thread.start()
+        threads.append(thread)
+
+    feed(send)
+    if not threads:
+        msg = f"the feed {getattr(feed, '__qualname__', feed)!r} of an isolated run returned without sending"
+        raise RuntimeError(msg)
+    return threads[0]
 
 
 def _conclude(run: _Run, tracker: Tracker, killed: float | None, exitcode: int | None) -> Any:
