@@ -204,6 +204,35 @@ def test_a_run_with_a_loop_loads_and_names_the_blas(build_env, tmp_path) -> None
     assert engine["blas"] == status.blas != "none (no node sums or algebraic loops)"
 
 
+@pytest.mark.parametrize("preset", [None, "some_plugin"])
+def test_the_run_parent_skips_the_pydantic_plugin_search_unless_told(build_env, tmp_path, monkeypatch,
+                                                                     preset: str | None) -> None:  # fmt: skip
+    """vib run's parent tells pydantic it uses no plugins while it validates (no scan of every
+    distribution's entry points), unless PYDANTIC_DISABLE_PLUGINS is set already: the user's
+    value is kept, and the environment is as it was afterwards."""
+    from vib import manifest as vm
+
+    if preset is None:
+        monkeypatch.delenv("PYDANTIC_DISABLE_PLUGINS", raising=False)
+    else:
+        monkeypatch.setenv("PYDANTIC_DISABLE_PLUGINS", preset)
+    seen: list[str | None] = []
+    load = vm.load_architecture
+
+    def recording(path, **kw):
+        seen.append(os.environ.get("PYDANTIC_DISABLE_PLUGINS"))
+        return load(path, **kw)
+
+    monkeypatch.setattr(vm, "load_architecture", recording)
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(PLAIN_CHAIN)
+    sent: list[Any] = []
+    cli._run_feed(plain, None, tmp_path / "run", False)(sent.append)
+    assert seen == [preset or "__all__"]
+    assert os.environ.get("PYDANTIC_DISABLE_PLUGINS") == preset
+    assert sent[0].digest() == load(plain).digest()
+
+
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
     no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd",

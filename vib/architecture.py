@@ -68,6 +68,7 @@ MAX_STEPS = 1_000_000_000
 
 
 def finite_scalar(value: Scalar) -> Scalar:
+    """``value`` if it is a parameter value an FMU can take, else ``ValueError`` saying why."""
     if isinstance(value, float) and not math.isfinite(value):
         msg = f"a parameter value must be a finite number (got {value!r})"
         raise ValueError(msg)
@@ -280,17 +281,26 @@ class Architecture:
 
 
 def replaced(arch: Architecture, **changes: Any) -> Architecture:
+    """A copy of ``arch`` with the given fields changed."""
     values = {name: getattr(arch, name) for name in Architecture.__dataclass_fields__}
     values.update(changes)
     return Architecture(**values)
 
 
 def suggestion(name: str, choices: Any) -> str:
+    """`` (did you mean 'a', 'b'?)`` for the choices close to a misspelt ``name``, else ``""``."""
     close = difflib.get_close_matches(name, list(choices), n=3, cutoff=0.5)
     return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
 
 
 def env_limit(name: str, default: int) -> int:
+    """The positive integer of environment variable ``name``, ``default`` when it is unset.
+
+    Raises
+    ------
+    ManifestError
+        If the variable is set but not a positive integer.
+    """
     text = os.environ.get(name, "").strip()
     if not text:
         return default

@@ -369,13 +369,24 @@ def run_manifest_child(
 
 
 def _run_feed(manifest: Path, fmi_version: int | None, out: Path, force: bool) -> Callable[[Callable[[Any], None]], None]:
-    """What ``vib run``'s parent does while its child starts (see :func:`run_manifest_child`)."""
+    """What ``vib run``'s parent does while its child starts (see :func:`run_manifest_child`).
+
+    pydantic looks for plugins when it builds its first validator: it reads the entry points
+    of every installed distribution (6 ms here, more in a larger environment). vib's models
+    use none: the search is skipped while the validators are built and the manifest is
+    loaded (``PYDANTIC_DISABLE_PLUGINS=__all__``), unless the variable is set already (the
+    user's value is kept); the environment is as it was afterwards (the child has its copy
+    from before). A plugin only observes validations: the results and errors are the same.
+    """
 
     def feed(send: Callable[[Any], None]) -> None:
         import gc
 
         enabled = gc.isenabled()
         gc.disable()  # class building and validation: nothing to collect
+        preset = os.environ.get("PYDANTIC_DISABLE_PLUGINS")
+        if preset is None:
+            os.environ["PYDANTIC_DISABLE_PLUGINS"] = "__all__"
         try:
             from vib.fileio import check_run_folder, check_writable_folder
 
@@ -392,6 +403,8 @@ def _run_feed(manifest: Path, fmi_version: int | None, out: Path, force: bool) -
             # checks the summary when the child is done
             RunSummary.model_rebuild()
         finally:
+            if preset is None:
+                os.environ.pop("PYDANTIC_DISABLE_PLUGINS", None)
             if enabled:
                 gc.enable()
 

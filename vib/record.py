@@ -246,10 +246,7 @@ def complete_run(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> RunS
     ValueError
         If ``summary`` does not match :class:`vib.contract.RunSummary`, naming the field.
     """
-    target = Path(out_dir) / "summary.json"
-    model = _summary_to_write(summary, target, SCHEMA_VERSION)
-    _write_model(target, model)
-    return model
+    return _write_summary(out_dir, summary, SCHEMA_VERSION)
 
 
 #: The Parquet encoding of floating-point columns (every recorded signal, the time, the
@@ -342,8 +339,12 @@ def write_summary(out_dir: Path, summary: Mapping[str, Any] | RunSummary) -> Run
     ValueError
         If ``summary`` does not match :class:`vib.contract.RunSummary`, naming the field.
     """
+    return _write_summary(out_dir, summary, None)
+
+
+def _write_summary(out_dir: Path, summary: Mapping[str, Any] | RunSummary, version: int | None) -> RunSummary:
     target = Path(out_dir) / "summary.json"
-    model = _summary_to_write(summary, target, None)
+    model = _summary_to_write(summary, target, version)
     _write_model(target, model)
     return model
 
