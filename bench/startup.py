@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -63,10 +64,18 @@ def _env(root: Path = ROOT) -> dict[str, str]:
     return env
 
 
+#: CPU time [s] (user + system) of each measured process tree, by its argv, in call order
+CPU: dict[tuple[str, ...], list[float]] = {}
+
+
 def _wall(argv: Sequence[str], env: dict[str, str], ok: Sequence[int] = (0,)) -> float:
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     done = subprocess.run(list(argv), capture_output=True, text=True, env=env, cwd=ROOT, check=False)
     seconds = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)  # the process and its children, reaped
+    CPU.setdefault(tuple(argv) + (env.get("PYTHONPATH", ""),), []).append(
+        after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     if done.returncode not in ok:
         msg = f"{' '.join(map(str, argv[3:] if argv[:3] == VIB else argv))}: exit {done.returncode}\n{done.stderr[-2000:]}"
         raise RuntimeError(msg)
@@ -169,6 +178,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"  {'vib run (chain), --before':<{width}}  {before * 1e3:7.0f} ms  "
               f"{before / (stepping + base_run):5.2f}x (stepping + import numpy, fmpy); this checkout takes "
               f"{run / before:.3f} of its time ({args.before})")  # fmt: skip
+    # CPU time of the process trees (user + system, median of the repeats): what a run costs
+    # a loaded machine, where a second core is not free (vib run's parent and child overlap)
+    cpu = {name: statistics.median(CPU[tuple(cases[name]) + (envs.get(name, env).get("PYTHONPATH", ""),)][1:])
+           for name in ("import numpy, fmpy", "vib run (chain)", "vib run (chain), --before") if name in cases}  # fmt: skip
+    print("  CPU time of the process tree: " + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in cpu.items()))
     if args.run_only:
         return 0
     base_plan = t["import numpy, scipy, pandas, fmpy, pydantic"]
