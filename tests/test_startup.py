@@ -233,6 +233,31 @@ def test_the_run_parent_skips_the_pydantic_plugin_search_unless_told(build_env, 
     assert sent[0].digest() == load(plain).digest()
 
 
+def test_vib_run_and_a_study_write_the_same_bits_whatever_the_blas_threads(build_env, tmp_path) -> None:
+    """vib run's child runs OpenBLAS on one thread unless the user set OPENBLAS_NUM_THREADS;
+    a study's runs (the forkserver) keep the default. A run's BLAS calls are below OpenBLAS's
+    threading thresholds: the seed example (a node sum and an algebraic loop) writes the same
+    Parquet bytes either way."""
+    seed = ROOT / "architectures" / "seed_example.yaml"
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    env.pop("OPENBLAS_NUM_THREADS", None)
+    folders = {}
+    for name, extra in (("one thread", {}), ("two threads", {"OPENBLAS_NUM_THREADS": "2"})):
+        folders[name] = tmp_path / name.replace(" ", "_")
+        done = subprocess.run([sys.executable, "-m", "vib", "run", str(seed), "--out", str(folders[name])],
+                              capture_output=True, text=True, env={**env, **extra}, check=False, timeout=300)  # fmt: skip
+        assert done.returncode == 0, done.stderr
+    study = tmp_path / "study"
+    done = subprocess.run([sys.executable, "-m", "vib", "compare", str(seed), "--out", str(study), "--quiet"],
+                          capture_output=True, text=True, env=env, check=False, timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    (run,) = [p.parent for p in (study / "runs").glob("*/timeseries.parquet")]
+    for parquet in ("timeseries.parquet", "loops.parquet"):
+        expected = (run / parquet).read_bytes()
+        for folder in folders.values():
+            assert (folder / parquet).read_bytes() == expected, (folder, parquet)
+
+
 def test_parquet_bytes_are_write_tables(monkeypatch) -> None:
     """vib.record writes Parquet through pyarrow's writer class directly (no pyarrow.parquet,
     no pyarrow.fs): the bytes are those of ``pyarrow.parquet.write_table(..., compression="zstd",

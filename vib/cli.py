@@ -353,6 +353,12 @@ def run_manifest_child(
     # frozen (never traversed again: this is a one-run process) and it runs as usual.
     enabled = gc.isenabled()
     gc.disable()
+    # numpy's OpenBLAS starts a thread per core when it is imported, and the threads spin
+    # waiting for work for a while: 50-100 ms of the core the parent validates on. A run's
+    # BLAS calls (node sums, the Newton steps of loops of a few unknowns) are far below
+    # OpenBLAS's threading thresholds and run on one thread anyway: the same bits
+    # (tests/test_startup.py). A value the user set is kept.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         for module in ("vib.simulation", "pyarrow"):  # the run's, and writing its folder
             importlib.import_module(module)
