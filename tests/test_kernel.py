@@ -7,6 +7,7 @@ checks the physics against hand-derived values.
 
 from __future__ import annotations
 
+import ctypes
 import logging
 import math
 import re
@@ -645,6 +646,28 @@ def test_a_stale_installed_kernel_is_not_used(tmp_path, monkeypatch, caplog) -> 
         kernel._load.cache_clear()
 
 
+@pytest.mark.parametrize(("abi", "size"), [(11, None), (None, 8)], ids=["abi", "size"])
+def test_a_library_of_another_abi_is_refused(tmp_path, abi: int | None, size: int | None) -> None:
+    # a kernel built before the last change of vk_system (ABI 11: node rows without their
+    # column, no rec_cols) would read the arrays of this vib.kernel wrongly: refused by name
+    from vib._kernel import build
+
+    abi = abi if abi is not None else kernel._ABI_VERSION
+    size = size if size is not None else ctypes.sizeof(kernel._System)
+    src = tmp_path / "old.c"
+    src.write_text("#include <stdint.h>\n"
+                   f"int64_t vk_abi_version(void) {{ return {abi}; }}\n"
+                   f"int64_t vk_sizeof_system(void) {{ return {size}; }}\n"
+                   'const char *vk_source_digest(void) { return ""; }\n')
+    lib = tmp_path / "libold.so"
+    subprocess.run([*build.find_compiler(), "-shared", "-fPIC", str(src), "-o", str(lib)], check=True)
+    want = (f"the native kernel is not available: {lib} has ABI {abi} / {size} bytes, expected "
+            f"{kernel._ABI_VERSION} / {ctypes.sizeof(kernel._System)}")
+    with pytest.raises(VibError) as info:
+        kernel._open(lib)
+    assert str(info.value) == want
+
+
 def test_the_kernel_compiles_without_warnings(tmp_path) -> None:
     # the user's build uses portable flags only; our own build treats every warning as an error
     from vib._kernel import build
@@ -943,3 +966,72 @@ def test_node_targets_written_only_by_their_transfer_are_left_to_the_zero(tmp_pa
     bus = list(native.node_names).index("bus")
     assert native.node_residuals[:, bus].max() > 0  # the tear's residual is really computed
     assert not native.node_residuals[:, list(native.node_names).index("vbus")].any()
+
+
+def test_record_plan_leaves_out_constant_zero_columns_and_copies_identity_ones() -> None:
+    # slots 1, 2 and 4 are written per point, 0, 3 and 5 keep their initial values
+    slots = np.array([0, 1, 2, 3, 4, 5], dtype=np.int64)
+    values = np.array([0.0, 7.0, 0.0, -0.0, 1.0, 3.0])
+    si_a = np.array([2.0, 2.0, 1.0, 1.0, 1.0, 1.0])
+    si_b = np.array([0.0, 0.0, 0.0, 0.0, -0.0, 0.0])
+    rec = kernel.record_plan(slots, si_a, si_b, values, written={1, 2, 4})
+    # column 0: 2 * 0 + 0 and column 3: 1 * -0.0 + 0.0 are +0.0 throughout: never written;
+    # column 5 is constant but 3 m: written; identity conversions (a = 1, b = +0.0) first,
+    # b = -0.0 is not one (1 * -0.0 + -0.0 is -0.0, which the record keeps)
+    assert rec.columns.tolist() == [2, 5, 1, 4]
+    assert rec.n_plain == 2
+    assert rec.slots.tolist() == [2, 5, 1, 4]
+    assert rec.a.tolist() == [1.0, 1.0, 2.0, 1.0]
+    assert np.signbit(rec.b).tolist() == [False, False, False, True]
+
+
+def walk_written(wired: WiredSystem) -> set[int]:
+    """Every slot the schedule writes, from the graph's operations (not the kernel's tables)."""
+    from vib.graph import Loop, NodeSum, Transfer
+
+    out = {b.slot for b in wired.profile_bindings}
+
+    def walk(ops: Any) -> None:
+        for op in ops:
+            if isinstance(op, Exchange):
+                out.update(int(s) for s in op.get_slots)
+            elif isinstance(op, Transfer):
+                out.update(int(s) for s in op.dst)
+            elif isinstance(op, NodeSum):
+                out.add(int(op.dst))
+            elif isinstance(op, Loop):
+                out.update(int(s) for s in op.tear)
+                walk(op.body)
+                walk([op.update])
+
+    walk(wired.schedule)
+    walk(wired.late)
+    return out
+
+
+@pytest.mark.parametrize("text", [CHAIN, BUS], ids=["chain", "bus"])
+def test_written_slots_are_every_slot_the_schedule_writes(tmp_path, build_dir, text: str) -> None:
+    wired, _grid = system(tmp_path, text, 2, POWER if text is CHAIN else BUS_PROFILE)
+    plan = kernel._Plan(wired, list(wired.components))  # component plans: their .info
+    written = kernel.written_slots(plan, [b.slot for b in wired.profile_bindings])
+    assert written == walk_written(wired)
+    # the others are the inputs nobody drives (start values) and nothing else
+    assert set(range(len(wired.slot_names))) - written
+
+
+@pytest.mark.parametrize("start", [0.0, -0.0, 230.0])
+def test_a_recorded_constant_signal_keeps_its_bits(tmp_path, build_dir, start: float) -> None:
+    # l1.V_bus is unconnected: nothing writes it, it is recorded as its start value (here
+    # replaced): +0.0 and -0.0 give a column the kernel never writes (SI: 1 * v + 0.0 = +0.0
+    # in both engines), 230 V one it writes at every point
+    from dataclasses import replace
+
+    wired, grid = system(tmp_path, CHAIN, 2, POWER)
+    slot = wired.slot("l1.V_bus")
+    initial = list(wired.initial_values)
+    initial[slot] = start
+    wired = replace(wired, initial_values=tuple(initial))
+    python, native = both(wired, grid, POWER)
+    assert_identical(python, native)
+    column = native.signal("l1.V_bus")
+    assert column.tobytes() == np.full(len(native.time), start + 0.0).tobytes()

@@ -91,10 +91,10 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 11
+_ABI_VERSION = 12
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
-_NODE_WIDTH = 4
+_NODE_WIDTH = 5
 _FLAG_INIT = 1
 _OP_EXCHANGE, _OP_TRANSFER, _OP_NODESUM, _OP_LOOP = 0, 1, 2, 3
 (_VK_OK, _VK_FMU_STATUS, _VK_FMU_TERMINATE, _VK_NONFINITE, _VK_LOOP_MAXITER, _VK_LOOP_SINGULAR,
@@ -127,7 +127,6 @@ class _System(ctypes.Structure):
         ("rtol", _f64), ("atol", _f64), ("max_iter", _i64),
         ("ddot", _p), ("dgemv", _p), ("dgesv", _p), ("scalar_fast", _i64),
         ("n_bind", _i64), ("bind_slots", _p), ("n_xops", _i64), ("xops", _p),
-        ("maybe_nonfinite", _i64),
         ("n_rec", _i64), ("rec_k", _p), ("n_rec_slots", _i64), ("rec_slots", _p),
         ("rec_values", _p), ("rec_iterations", _p), ("rec_residuals", _p),
         ("n_nodes", _i64), ("nodes", _p), ("rec_node_res", _p), ("rec_pos", _i64),
@@ -136,6 +135,7 @@ class _System(ctypes.Structure):
         ("track", _p),
         ("rec_a", _p), ("rec_b", _p),
         ("small_dot", _i64),
+        ("rec_cols", _p), ("n_rec_plain", _i64),
     ]
 
 
@@ -653,6 +653,60 @@ class _Plan:
         return [_OP_LOOP, loop_index[id(op)], 0, 0, 0, 0, 0]
 
 
+def written_slots(plan: _Plan, bind_slots: Sequence[int] | IntArray) -> set[int]:
+    """The slots the kernel can write during a communication point: those its op table's
+    exchanges get, transfers and node sums write (loop bodies and updates included), the
+    loops' tear variables and the profile bindings. Every other slot keeps its initial
+    value for the whole run."""
+    written = {int(x) for x in bind_slots}
+    idx = plan.idx
+    for op in plan.ops:
+        if op[0] == _OP_EXCHANGE:
+            written.update(idx[op[4]: op[4] + op[5]])
+        elif op[0] == _OP_TRANSFER:
+            written.update(idx[op[2]: op[2] + op[1]])
+        elif op[0] == _OP_NODESUM:
+            written.add(op[1])
+    for row in plan.loops:
+        written.update(idx[int(row[1]): int(row[1] + row[0])])
+    return written
+
+
+@dataclass(frozen=True, slots=True)
+class _RecordPlan:
+    """The recorded entries the kernel writes per point: ``slots``, SI ``a`` / ``b`` and
+    ``columns`` (the first ``n_plain`` with ``a = 1``, ``b = +0.0``)."""
+
+    slots: IntArray
+    a: FloatArray
+    b: FloatArray
+    columns: IntArray
+    n_plain: int
+
+
+def record_plan(slots: IntArray, si_a: FloatArray, si_b: FloatArray, values: FloatArray,
+                written: set[int]) -> _RecordPlan:
+    """Which recorded columns the kernel writes per point, in which order.
+
+    The record is zeroed and the kernel writes a value only when its bits are not all zero,
+    so a column whose slot nothing writes (:func:`written_slots`: it holds its initial value
+    throughout) and whose SI value ``value * a + b`` is +0.0 is never written: it is left
+    out (the same bits, no work per point). The columns converted by ``a = 1``, ``b = +0.0``
+    (``1 * v + 0.0`` is ``v``, -0.0 becoming +0.0) come first: the kernel writes ``v`` when
+    ``v != 0``, without the two operations (the same bits again)."""
+    plain: list[int] = []
+    scaled: list[int] = []
+    for j, slot in enumerate(int(x) for x in slots):
+        a, b = np.float64(si_a[j]), np.float64(si_b[j])
+        if slot not in written and (values[slot] * a + b).tobytes() == bytes(8):
+            continue
+        (plain if a == 1.0 and b == 0.0 and not np.signbit(b) else scaled).append(j)
+    order = np.array(plain + scaled, dtype=np.int64)
+    return _RecordPlan(np.ascontiguousarray(slots[order], dtype=np.int64),
+                       np.ascontiguousarray(si_a[order], dtype=np.float64),
+                       np.ascontiguousarray(si_b[order], dtype=np.float64), order, len(plain))
+
+
 def _ptr(a: np.ndarray[Any, Any] | None) -> int | None:
     return None if a is None else int(a.ctypes.data)
 
@@ -783,13 +837,16 @@ def _run(
     plan = _Plan(wired, components)
     node_rows: list[list[int]] = []
     exact = exact_node_targets(wired)
-    for nm in node_names:
+    for column, nm in enumerate(node_names):
         # a target the node's own transfer alone writes has the residual 0 at every recorded
-        # point: the kernel leaves its zero (the same bits, no work per point)
+        # point: the kernel leaves its zero (the same bits, no work per point); a node left
+        # with none has no row
         targets = [t for t in wired.node_targets[nm] if (wired.node_slots[nm], *t) not in exact]
+        if not targets:
+            continue
         dst_off = plan._ints([d for d, _a, _b in targets])
         ab_off = plan._reals([v for _d, a, b in targets for v in (a, b)])
-        node_rows.append([wired.node_slots[nm], dst_off, len(targets), ab_off])
+        node_rows.append([wired.node_slots[nm], dst_off, len(targets), ab_off, column])
     nodes = np.array(node_rows, dtype=np.int64).reshape(-1, _NODE_WIDTH)
     ops = np.array(plan.ops, dtype=np.int64).reshape(-1, _OP_WIDTH)
     idx = np.array(plan.idx, dtype=np.int64)
@@ -843,21 +900,23 @@ def _run(
     xops = ctypes.create_string_buffer(max(plan.n_xops, 1) * kernel.sizeof_xop)
     s.n_xops = plan.n_xops
     s.xops = ctypes.addressof(xops)
+    written = written_slots(plan, bind_slots)
+    # the record is converted to SI as it is written (while the row is in cache), not in a
+    # second pass over the whole record by build_result
+    si_a, si_b, _units = wired.si_record()
+    rec = record_plan(slots, si_a, si_b, values, written)
     s.n_rec = n_rec
     s.rec_k = _ptr(rec_k)
-    s.n_rec_slots = len(slots)
-    s.rec_slots = _ptr(slots)
+    s.n_rec_slots = len(rec.slots)
+    s.rec_slots, s.rec_cols, s.n_rec_plain = _ptr(rec.slots), _ptr(rec.columns), rec.n_plain
+    s.rec_a, s.rec_b = _ptr(rec.a), _ptr(rec.b)
     s.rec_values, s.rec_iterations, s.rec_residuals = _ptr(data), _ptr(loop_iter), _ptr(loop_res)
-    s.n_nodes = len(node_names)
+    s.n_nodes = len(nodes)
     s.nodes = _ptr(nodes)
     s.rec_node_res = _ptr(node_res)
     s.rec_pos = 0
     s.t0, s.h, s.n_steps = grid.start, grid.step, n
     s.track = ctypes.addressof(tracker) if tracker is not None else None
-    # the record is converted to SI as it is written (while the row is in cache), not in a
-    # second pass over the whole record by build_result
-    si_a, si_b, _units = wired.si_record()
-    s.rec_a, s.rec_b = _ptr(si_a), _ptr(si_b)
     kernel.prepare(ctypes.byref(s))
 
     splines = _native_splines(kernel, profile, bindings)

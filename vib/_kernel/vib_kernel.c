@@ -51,7 +51,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 11
+#define VK_ABI_VERSION 12
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -81,7 +81,7 @@ enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3
                            LOOP:     kind loop - - - - -
                            xop: the exchange's index in vk_system.xops (vk_prepare) */
 #define VK_LOOP_WIDTH 7 /* n tear_off body_first body_count update_op vec_off jac_off */
-#define VK_NODE_WIDTH 4 /* node_slot dst_off n_targets ab_off */
+#define VK_NODE_WIDTH 5 /* node_slot dst_off n_targets ab_off column (in rec_node_res) */
 
 #define VK_FLAG_INIT 1  /* the point in initialization mode: no recording, no doStep */
 
@@ -177,23 +177,20 @@ typedef struct vk_system {
     /* exchanges resolved by vk_prepare into a caller buffer of n_xops * vk_sizeof_xop() */
     int64_t n_xops;
     vk_xop *xops;
-    /* unused (every value is checked at the end of each point, all_finite); kept so that
-       the layout stays the one vib/kernel.py mirrors */
-    int64_t maybe_nonfinite;
     /* recording */
     int64_t n_rec;
     const int64_t *rec_k;
-    int64_t n_rec_slots;
+    int64_t n_rec_slots;     /* recorded entries written per point */
     const int64_t *rec_slots;
-    double *rec_values;      /* n_rec_slots x n_rec (column-major n_rec x n_rec_slots),
-                                zeroed by the caller: only values whose bits are not all zero
-                                are written */
+    double *rec_values;      /* columns x n_rec (column-major n_rec x columns), zeroed by the
+                                caller: only values whose bits are not all zero are written */
     int64_t *rec_iterations; /* n_rec x n_loops */
     double *rec_residuals;   /* n_rec x n_loops */
-    int64_t n_nodes;
+    int64_t n_nodes;         /* node rows (the nodes with targets compared per point) */
     const int64_t *nodes;
-    double *rec_node_res;    /* n_nodes x n_rec (column-major n_rec x n_nodes), zeroed by
-                                the caller: only nonzero residuals are written */
+    double *rec_node_res;    /* nodes x n_rec (column-major n_rec x nodes), zeroed by the
+                                caller: only nonzero residuals are written, into the column
+                                of each row (VK_NODE_WIDTH); a node without a row keeps 0 */
     int64_t rec_pos;         /* next row to record */
     /* grid */
     double t0;
@@ -209,6 +206,14 @@ typedef struct vk_system {
        (checked against numpy by vib.kernel; OpenBLAS's ddot adds a tail of < 16 terms so):
        node sums that short are added up here, without a BLAS call */
     int64_t small_dot;
+    /* with rec_a: recorded entry i goes to column rec_cols[i], and the first n_rec_plain
+       entries have the SI conversion a = 1, b = +0.0 (their rec_a, rec_b are not read):
+       1 * v + 0.0 is v, except -0.0 -> +0.0, so they are written as v when v != 0.0 (the
+       same bits in the zeroed column). rec_cols NULL (or rec_a NULL): entry i is column i,
+       every entry converted by rec_a, rec_b (if any), n_rec_plain not used. A column no
+       entry goes to stays +0.0. */
+    const int64_t *rec_cols;
+    int64_t n_rec_plain;
 } vk_system;
 
 VK_EXPORT int64_t vk_abi_version(void) { return VK_ABI_VERSION; }
@@ -649,23 +654,30 @@ static void record(vk_system *s) {
     /* column by column, into zeroed memory: a +0.0 (all bits zero) is already there, so a
        signal that stays 0 throughout (a probe of an idle load, a fuel term that does not
        apply) leaves its column's pages untouched */
-    double *out = s->rec_values + row;
+    double *const out = s->rec_values + row;
     const int64_t n_rec = s->n_rec, n_slots = s->n_rec_slots;
     const int64_t *const slots = s->rec_slots;
+    const int64_t *const cols = s->rec_cols;
     const double *const a = s->rec_a, *const b = s->rec_b;
-    if (a != NULL) {
-        for (i = 0; i < n_slots; i++, out += n_rec) {
+    if (a != NULL && cols != NULL) {
+        const int64_t n_plain = s->n_rec_plain < n_slots ? s->n_rec_plain : n_slots;
+        for (i = 0; i < n_plain; i++) {
+            const double x = v[slots[i]];
+            if (x != 0.0) out[cols[i] * n_rec] = x;
+        }
+        for (; i < n_slots; i++) {
             const double x = v[slots[i]] * a[i] + b[i];
             uint64_t bits;
             memcpy(&bits, &x, sizeof bits);
-            if (bits != 0u) *out = x;
+            if (bits != 0u) out[cols[i] * n_rec] = x;
         }
     } else {
-        for (i = 0; i < n_slots; i++, out += n_rec) {
-            const double x = v[slots[i]];
+        double *col = out;
+        for (i = 0; i < n_slots; i++, col += n_rec) {
+            const double x = a != NULL ? v[slots[i]] * a[i] + b[i] : v[slots[i]];
             uint64_t bits;
             memcpy(&bits, &x, sizeof bits);
-            if (bits != 0u) *out = x;
+            if (bits != 0u) *col = x;
         }
     }
     for (i = 0; i < s->n_loops; i++) {
@@ -677,8 +689,8 @@ static void record(vk_system *s) {
         const int64_t *nd = s->nodes;
         const int64_t *const idx = s->idx;
         const double *const coef = s->coef;
-        double *node_res = s->rec_node_res + row;
-        for (i = 0; i < n_nodes; i++, nd += VK_NODE_WIDTH, node_res += n_rec) {
+        double *const node_res = s->rec_node_res + row;
+        for (i = 0; i < n_nodes; i++, nd += VK_NODE_WIDTH) {
             const double node = v[nd[0]];
             const int64_t *dst = idx + nd[1];
             const double *ab = coef + nd[3];
@@ -691,7 +703,7 @@ static void record(vk_system *s) {
             /* column by column, into zeroed memory: a zero (+0.0, the only zero res can be) is
                already there, and a node outside the loops has zero residuals only, so its
                column's pages are never touched (the OS never has to provide them) */
-            if (res != 0.0) *node_res = res;
+            if (res != 0.0) node_res[nd[4] * n_rec] = res;
         }
     }
     s->rec_pos = row + 1;
