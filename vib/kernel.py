@@ -91,7 +91,7 @@ IntArray = npt.NDArray[np.int64]
 
 INSTALLED = Path(__file__).resolve().parent / "_kernel" / _build.library_name()
 """Where ``pip install`` (the build hook, ``hatch_build.py``) puts the kernel library."""
-_ABI_VERSION = 12
+_ABI_VERSION = 13
 _OP_WIDTH = 7
 _LOOP_WIDTH = 7
 _NODE_WIDTH = 5
@@ -645,7 +645,9 @@ class _Plan:
             dst = self._ints(op.dst)
             src = self._ints(op.src)
             self.max_width = max(self.max_width, n)
-            return [_OP_TRANSFER, n, dst, src, self._reals(op.a, op.b), 0, 0]
+            # a transfer of one value also carries its two slots (the kernel reads them there)
+            one = (int(op.dst[0]), int(op.src[0])) if n == 1 else (0, 0)
+            return [_OP_TRANSFER, n, dst, src, self._reals(op.a, op.b), *one]
         if isinstance(op, NodeSum):
             n = len(op.src)
             self.max_width = max(self.max_width, n)

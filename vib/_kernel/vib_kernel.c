@@ -51,7 +51,7 @@
 #define VK_EXPORT __attribute__((visibility("default")))
 #endif
 
-#define VK_ABI_VERSION 12
+#define VK_ABI_VERSION 13
 
 /* SHA-256 of vib_kernel.c and vk_fmi.h, defined by vib/_kernel/build.py */
 #ifndef VK_SOURCE_DIGEST
@@ -76,10 +76,12 @@ enum { VK_FN_SET = 0, VK_FN_GET = 1, VK_FN_STEP = 2 };
 enum { VK_OP_EXCHANGE = 0, VK_OP_TRANSFER = 1, VK_OP_NODESUM = 2, VK_OP_LOOP = 3 };
 
 #define VK_OP_WIDTH 7   /* EXCHANGE: kind comp set_off n_set get_off n_get xop
-                           TRANSFER: kind n dst_off src_off ab_off - -
+                           TRANSFER: kind n dst_off src_off ab_off dst src
                            NODESUM:  kind dst src_off n coef_off - -
                            LOOP:     kind loop - - - - -
-                           xop: the exchange's index in vk_system.xops (vk_prepare) */
+                           xop: the exchange's index in vk_system.xops (vk_prepare);
+                           dst src: a transfer of one value, its slots (idx[dst_off],
+                           idx[src_off]), read in place of the offsets */
 #define VK_LOOP_WIDTH 7 /* n tear_off body_first body_count update_op vec_off jac_off */
 #define VK_NODE_WIDTH 5 /* node_slot dst_off n_targets ab_off column (in rec_node_res) */
 
@@ -119,6 +121,7 @@ typedef struct vk_xop {
     int64_t n_get;
     int64_t comp;
     int64_t fmi2;
+    int64_t direct;  /* FMI 2, values set and got in place (set_src, and get_dst or no get) */
 } vk_xop;
 
 typedef struct vk_error {
@@ -260,6 +263,23 @@ static int64_t exchange(vk_system *s, const vk_xop *x, const int64_t *op, int64_
     double *values = s->values;
     int64_t i;
     int status;
+    if (x->direct) {
+        /* the usual exchange, the same calls as below without their alternatives */
+        status = ((vk_fmi2_set_real *)x->set_fn)(x->inst, x->set_vr, (size_t)x->n_set, x->set_src);
+        if (status > 1) {
+            return fail_fmu(s, VK_FMU_STATUS, k, (op - s->ops) / VK_OP_WIDTH, x->comp, VK_FN_SET,
+                            status);
+        }
+        if (x->n_get > 0) {
+            status = ((vk_fmi2_get_real *)x->get_fn)(x->inst, x->get_vr, (size_t)x->n_get,
+                                                     x->get_dst);
+            if (status > 1) {
+                return fail_fmu(s, VK_FMU_STATUS, k, (op - s->ops) / VK_OP_WIDTH, x->comp,
+                                VK_FN_GET, status);
+            }
+        }
+        return VK_OK;
+    }
     if (x->n_set > 0) {
         const double *in = x->set_src;
         if (in == NULL) {
@@ -324,6 +344,7 @@ VK_EXPORT void vk_prepare(vk_system *s) {
         x->get_slots = s->idx + op[4];
         x->set_src = consecutive(x->set_slots, x->n_set) ? s->values + x->set_slots[0] : NULL;
         x->get_dst = consecutive(x->get_slots, x->n_get) ? s->values + x->get_slots[0] : NULL;
+        x->direct = x->fmi2 && x->set_src != NULL && (x->n_get == 0 || x->get_dst != NULL);
         n++;
     }
 }
@@ -400,7 +421,13 @@ static int64_t run_ops(vk_system *s, int64_t first, int64_t count, int64_t k, do
                 break;
             }
             case VK_OP_TRANSFER:
-                transfer(values, idx, coef, op, buf);
+                if (op[1] == 1) {
+                    /* one value (most transfers): its slots in the op, transfer()'s operation */
+                    const double *ab = coef + op[4];
+                    values[op[5]] = ab[0] * values[op[6]] + ab[1];
+                } else {
+                    transfer(values, idx, coef, op, buf);
+                }
                 break;
             case VK_OP_NODESUM:
                 node_sum(s, values, idx, coef, inline_max, op, buf);
