@@ -919,7 +919,7 @@ static void basis_at(const double *t, int64_t l, double xv, int64_t k, const int
 
 /* 0.0 + c[l-k]*b[0] + ... + c[l]*b[k], summed left to right (scipy's order); the cubic and
    quintic sums (every interpolating / smoothing channel) written out, the same operations */
-static double spline_sum(const double *c, int64_t l, int64_t k, const double *b) {
+static inline double spline_sum(const double *c, int64_t l, int64_t k, const double *b) {
     const double *cc = c + (l - k);
     double acc = 0.0;
     int64_t j;
