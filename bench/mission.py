@@ -3,7 +3,9 @@
 For each manifest (default ``architectures/conventional.yaml`` and
 ``architectures/more_electric.yaml``; a missing one is skipped with a message) the script
 runs its profile (the manifest's, ``short_haul``) at a 10 ms step and reports the wall time
-(and the CPU time of the simulating thread: the machine may be shared) of the simulation (:func:`vib.engine.simulate_wired`, FMU loading included, wiring not),
+(and the CPU time of the simulating thread: the machine may be shared; split into user and
+system time, the latter mostly the OS zeroing the record's fresh pages, which varies from run to
+run in a VM) of the simulation (:func:`vib.engine.simulate_wired`, FMU loading included, wiring not),
 communication points per second, the Newton iterations, and the peak resident memory of the
 process. With ``--long-haul`` it also generates the 8 h ``long_haul`` profile
 (``profiles/make_profiles.py long_haul`` into a temporary folder) and runs the first
@@ -74,9 +76,9 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
     wired = wire(arch, load_components(arch), prof)
     grid = make_grid(wired, prof, step=step, stop=None if stop is None else prof.start + stop)
     rss0 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t0, c0 = time.perf_counter(), time.thread_time()
+    t0, c0, u0 = time.perf_counter(), time.thread_time(), _thread_times()
     result = simulate_wired(wired, prof, grid, engine=engine, decimation=decimation)  # type: ignore[arg-type]
-    wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    wall, cpu, u1 = time.perf_counter() - t0, time.thread_time() - c0, _thread_times()
     rss1 = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     its = result.loop_iterations
     if save is not None:
@@ -96,6 +98,11 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
         "span_s": grid.stop - grid.start,
         "wall_s": wall,
         "cpu_s": cpu,
+        # the thread's CPU in user and kernel mode: the kernel's share is mostly the OS
+        # providing the record's fresh pages (zeroing them), which varies from run to run in
+        # a VM; the user share is the simulation's own work
+        "user_s": u1[0] - u0[0],
+        "system_s": u1[1] - u0[1],
         "points_per_s": (grid.n_steps + 1) / wall,
         "ns_per_fmu_step": wall / ((grid.n_steps + 1) * len(wired.components)) * 1e9,
         "mean_iterations": float(its.mean()) if its.size else 0.0,
@@ -104,6 +111,13 @@ def one_case(manifest: str, profile: str | None, step: float, engine: str, decim
         "peak_rss_mb": rss1 / 1e3,
         "rss_before_run_mb": rss0 / 1e3,
     }
+
+
+def _thread_times() -> tuple[float, float]:
+    """User and system CPU time of the calling thread (Linux; else the process's)."""
+    who = getattr(resource, "RUSAGE_THREAD", resource.RUSAGE_SELF)
+    usage = resource.getrusage(who)
+    return usage.ru_utime, usage.ru_stime
 
 
 def compare_records(a: Path, b: Path) -> bool:
@@ -334,7 +348,8 @@ def show(r: dict[str, object]) -> None:
         return
     print(f"  {r['manifest']:18s} {r['profile']:10s} {r['engine']:6s} h={r['step_s']:g} s  "
           f"{r['components']} FMUs, {r['loops']} loops  {r['points']:>9d} points  "
-          f"wall {r['wall_s']:7.2f} s (CPU {r['cpu_s']:.2f} s)  {r['points_per_s']:9.0f} points/s  "
+          f"wall {r['wall_s']:7.2f} s (CPU {r['cpu_s']:.2f} s: user {r['user_s']:.2f}, system "
+          f"{r['system_s']:.2f})  {r['points_per_s']:9.0f} points/s  "
           f"{r['ns_per_fmu_step']:6.0f} ns/FMU-step  iter {r['mean_iterations']:.2f}  "
           f"record {r['recorded_points']} pts = {r['record_mb']:.1f} MB  peak RSS {r['peak_rss_mb']:.0f} MB",
           flush=True)
