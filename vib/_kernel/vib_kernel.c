@@ -456,8 +456,7 @@ typedef struct {
 } vk_loop;
 
 /* r = (a * values[src] + b) - x after running the body with values[tear] = x */
-static inline int64_t residual(vk_system *s, const vk_loop *L, const double *x, double *r,
-                               int64_t k) {
+static int64_t residual(vk_system *s, const vk_loop *L, const double *x, double *r, int64_t k) {
     const int64_t *up = L->update;
     const int64_t *src = s->idx + up[3];
     const double *a = s->coef + up[4], *b = a + up[1];
@@ -758,8 +757,7 @@ static int all_finite(const double *values, int64_t n) {
     return ((a0 + a1) + (a2 + a3)) + ((a4 + a5) + (a6 + a7)) == 0.0;
 }
 
-/* all_fmi2: every component is an FMI 2 one (vk_run finds it once per call) */
-static int64_t do_steps(vk_system *s, int64_t k, int all_fmi2) {
+static int64_t do_steps(vk_system *s, int64_t k) {
     const double t = s->t0 + (double)k * s->h, h = s->h;
     const int64_t n = s->n_comps;
     const int64_t *const fmi = s->fmi;
@@ -767,14 +765,6 @@ static int64_t do_steps(vk_system *s, int64_t k, int all_fmi2) {
     const vk_fn *const step_fn = s->step_fn;
     vk_track *const track = s->track;
     int64_t c;
-    if (all_fmi2 && track == NULL) {
-        /* the loop below without its per-component tests */
-        for (c = 0; c < n; c++) {
-            const int status = ((vk_fmi2_do_step *)step_fn[c])(inst[c], t, h, 1);
-            if (status > 1) return fail_fmu(s, VK_FMU_STATUS, k, -1, c, VK_FN_STEP, status);
-        }
-        return VK_OK;
-    }
     for (c = 0; c < n; c++) {
         int status;
         if (track) track->instance = c;
@@ -803,11 +793,7 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
                          int64_t chunk_k0, int64_t flags) {
     double *buf = s->work;
     int64_t k, i, rc;
-    int all_fmi2 = 1;
     memset(&s->err, 0, sizeof s->err);
-    for (i = 0; i < s->n_comps; i++) {
-        if (s->fmi[i] != 2) all_fmi2 = 0;
-    }
     for (k = k_begin; k < k_end; k++) {
         if (s->track) s->track->time = s->t0 + (double)k * s->h;
         if (s->n_bind > 0) {
@@ -826,7 +812,7 @@ VK_EXPORT int64_t vk_run(vk_system *s, int64_t k_begin, int64_t k_end, const dou
         if (flags & VK_FLAG_INIT) continue;
         if (s->rec_pos < s->n_rec && s->rec_k[s->rec_pos] == k) record(s);
         if (k == s->n_steps) break;
-        rc = do_steps(s, k, all_fmi2);
+        rc = do_steps(s, k);
         if (rc != VK_OK) return rc;
     }
     return VK_OK;
