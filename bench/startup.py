@@ -52,7 +52,10 @@ ROOT = BENCH.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(BENCH))
 
-VIB = [sys.executable, "-c", "import sys\nfrom vib.cli import console\nsys.exit(console())"]
+#: ``-P``: the working directory is not put first on ``sys.path`` (``python -c`` would put it
+#: there), so that ``PYTHONPATH`` alone says which checkout's vib runs: ``--before DIR``
+#: measured this checkout twice without it (the runs start in this checkout's folder).
+VIB = [sys.executable, "-P", "-c", "import sys\nfrom vib.cli import console\nsys.exit(console())"]
 PY = sys.executable
 STEP = 1e-3
 
@@ -77,7 +80,7 @@ def _wall(argv: Sequence[str], env: dict[str, str], ok: Sequence[int] = (0,)) ->
     CPU.setdefault(tuple(argv) + (env.get("PYTHONPATH", ""),), []).append(
         after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
     if done.returncode not in ok:
-        msg = f"{' '.join(map(str, argv[3:] if argv[:3] == VIB else argv))}: exit {done.returncode}\n{done.stderr[-2000:]}"
+        msg = f"{' '.join(map(str, argv[len(VIB):] if argv[: len(VIB)] == VIB else argv))}: exit {done.returncode}\n{done.stderr[-2000:]}"
         raise RuntimeError(msg)
     return seconds
 
