@@ -418,6 +418,38 @@ def test_seed_example_with_a_vendor_unit_ema_gives_the_si_criteria(vendor_ema, t
     assert sa["criteria"]["ema_el"]["energy_J"] > 100.0  # the actuator does draw power
 
 
+@FMI
+def test_vib_run_of_the_vendor_unit_seed_writes_the_bits_of_simulate(vendor_ema, built_fmus, tmp_path, fmi) -> None:
+    """``vib run`` in its two processes (the parent validates the manifest, the forked child
+    runs the frozen architecture and writes the Parquet files, the parent the summary) with
+    the supplier-unit EMA: the run folder holds the bits and SI units of an in-process
+    ``simulate`` of the same manifest, and the same criteria."""
+    import os
+    import subprocess
+    import sys
+
+    path = seed_variant(tmp_path, fmi, str(vendor_ema(fmi)), "    map: {P_el: ElecPower}\n")
+    out = tmp_path / "run"
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "VIB_BUILD_DIR": str(built_fmus.out_dir),  # type: ignore[attr-defined]
+           "PYTHONPATH": str(root) + os.pathsep + os.environ.get("PYTHONPATH", "")}  # fmt: skip
+    done = subprocess.run([sys.executable, "-m", "vib", "run", str(path), "--out", str(out), "--fmi-version", str(fmi),
+                           "--engine", "native"], capture_output=True, text=True, env=env, check=False,
+                          timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    saved = read_run(out)
+    direct = simulate(load_architecture(path).with_fmi_version(fmi), engine="native")
+    assert tuple(saved.frame.columns) == direct.columns
+    assert np.array_equal(saved.frame.index.to_numpy(), direct.time)
+    assert np.array_equal(saved.frame.to_numpy(), direct.values)
+    assert saved.units["ema.P_el"] == "W"
+    assert saved.units["ema.phi"] == "rad"
+    expected = run_summary(direct)
+    for probe in ("ema_el", "engine_shaft"):
+        assert saved.summary["criteria"][probe] == expected["criteria"][probe]
+    assert saved.summary["fuel"]["delta_kg"] == expected["fuel"]["delta_kg"]
+
+
 # -- validate, check and run agree -----------------------------------------------------
 
 
