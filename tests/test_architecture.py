@@ -8,10 +8,7 @@ must see every field, dump and digest the models had, and run the same bits.
 from __future__ import annotations
 
 import json
-import os
 import pickle
-import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -19,6 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 from pydantic import BaseModel
+from test_startup import fresh_python
 
 from vib.architecture import Architecture, Frozen, interface_for
 from vib.errors import ManifestError
@@ -163,11 +161,7 @@ def test_a_frozen_architecture_runs_in_a_process_without_pydantic(build_env: Pat
         "heavy = sorted(m for m in ('pydantic', 'yaml', 'vib.manifest', 'vib.contract') if m in sys.modules)\n"
         "print(json.dumps([heavy, summary['provenance']['manifest_digest'], result.values[-1].tolist()]))\n"
     )
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
-                          timeout=300)  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    heavy, digest, last = json.loads(done.stdout.strip().splitlines()[-1])
+    (heavy, digest, last), _ = fresh_python(code)
     assert heavy == []
     assert digest == arch.digest()
     from vib.simulation import simulate

@@ -35,6 +35,16 @@ LIGHT_COMMANDS = ("build-fmus", "inspect", "validate", "run", "compare", "plot-p
                   "export-ssp", "criteria", "report", "optimize")  # fmt: skip
 
 
+def fresh_python(code: str, timeout: float = 300) -> tuple[Any, str]:
+    """Run ``code`` in a fresh interpreter with this checkout first on the path; the JSON of
+    its last line of output, and its stderr."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
+                          timeout=timeout)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1]), done.stderr
+
+
 def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:
     """Run ``vib argv`` in a fresh interpreter; its exit code, the heavy modules it imported, stderr."""
     code = (
@@ -43,12 +53,8 @@ def _imported_by(argv: list[str]) -> tuple[int, list[str], str]:
         f"rc = main({argv!r})\n"
         f"print(json.dumps([rc, sorted(m for m in {HEAVY!r} if m in sys.modules)]))\n"
     )
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
-                          timeout=120)  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    rc, heavy = json.loads(done.stdout.strip().splitlines()[-1])
-    return rc, heavy, done.stderr
+    (rc, heavy), err = fresh_python(code, timeout=120)
+    return rc, heavy, err
 
 
 def test_vib_help_imports_nothing_heavy() -> None:
@@ -163,12 +169,8 @@ def _child_modules(manifest: Path, out: Path) -> list[str]:
         "complete_run(out, done[3])\n"
         "print(json.dumps(modules))\n"
     )
-    env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
-                          timeout=300)  # fmt: skip
-    assert done.returncode == 0, done.stderr
-    modules: list[str] = json.loads(done.stdout.strip().splitlines()[-1])
-    return modules
+    modules, _ = fresh_python(code)
+    return list(modules)
 
 
 def test_a_plain_chain_run_imports_no_scipy_pandas_or_profile(build_env, tmp_path) -> None:
