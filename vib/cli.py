@@ -405,9 +405,10 @@ def _run_feed(manifest: Path, fmi_version: int | None, out: Path, force: bool) -
             if fmi_version:
                 arch = arch.with_fmi_version(fmi_version)
             send(frozen(arch))
-            # while the child simulates: the summary's validator (built on first use), which
-            # checks the summary when the child is done
+            # while the child simulates: the summary's validator (built on first use) and its
+            # writer, which check and write the summary when the child is done
             RunSummary.model_rebuild()
+            importlib.import_module("vib.record")
         finally:
             if preset is None:
                 os.environ.pop("PYDANTIC_DISABLE_PLUGINS", None)
