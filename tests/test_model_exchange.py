@@ -143,6 +143,33 @@ def test_bouncing_ball_matches_fmpy(me_fmus: MEFMUs, tmp_path: Path, fmi: int) -
     np.testing.assert_allclose(res.signal("m.v"), ref["v"], rtol=0, atol=1e-6)
 
 
+@FMI
+def test_vib_run_integrates_a_model_exchange_fmu_as_simulate_does(me_fmus: MEFMUs, tmp_path: Path, fmi: int) -> None:
+    """``vib run``'s child gets the architecture as frozen values (vib.architecture): the
+    interface and the integrator settings reach the solver as from the validated models, and
+    the run folder holds the bits of an in-process ``simulate``."""
+    import os
+    import subprocess
+    import sys
+
+    from vib.record import read_run
+
+    fmu = me_fmus("BouncingBall", fmi)
+    path = manifest(tmp_path, fmu, ["h", "v"], stop=2.0, step=0.125,
+                    extra=", interface: me, integrator: {method: radau, rtol: 1.0e-9, atol: 1.0e-10}")
+    out = tmp_path / "run"
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(root) + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run([sys.executable, "-m", "vib", "run", str(path), "--out", str(out)],
+                          capture_output=True, text=True, env=env, check=False, timeout=300)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    saved = read_run(out)
+    res = vib.simulate(path)
+    assert tuple(saved.frame.columns) == res.columns
+    assert np.array_equal(saved.frame.to_numpy(), res.values)
+    assert saved.units["m.h"] == "m"
+
+
 # ---------------------------------------------------------------------------------------
 # Stiff linear system
 
